@@ -1,0 +1,155 @@
+"""The ``headway`` command line: it only translates files and options into library calls.
+
+    headway run SCENARIO.toml -o OUT.nc        simulate one scenario, write netCDF
+    headway reproduce fig1 fig4 --out DIR      the paper's figures (``all`` for every one)
+
+Exit status: 0 on success, 1 when a run diverged (its output is still written), 2 for bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+class _Progress:
+    """A tqdm bar over model time, shown on a terminal or when forced."""
+
+    def __init__(self, total: float, desc: str, enabled: bool):
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=float(total), desc=desc, unit="t", leave=False, file=sys.stderr,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.0f}/{total:.0f} [{elapsed}<{remaining}]")
+        self.last = 0.0
+
+    def __call__(self, t: float):
+        if self.bar is not None and t > self.last:
+            self.bar.update(t - self.last)
+            self.last = t
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _progress_enabled(args) -> bool:
+    if args.progress == "on":
+        return True
+    if args.progress == "off":
+        return False
+    return sys.stderr.isatty()
+
+
+def _cmd_run(args) -> int:
+    from .io.scenario import load_scenario, simulate
+
+    sc = load_scenario(args.scenario)
+    bar = _Progress(sc.simulation.t_final, Path(args.scenario).stem, _progress_enabled(args))
+    try:
+        res = simulate(sc, progress=bar)
+    finally:
+        bar.close()
+    res.to_netcdf(args.output)
+    print(f"{args.output}: status {res.status}" + (f" ({res.reason})" if res.reason else ""))
+    return 0 if res.completed else 1
+
+
+def _cmd_reproduce(args) -> int:
+    from .plotting.figures import FIGURES
+
+    names = list(FIGURES) if "all" in args.figures else args.figures
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise _UsageError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(FIGURES)}, all")
+    out = Path(args.out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    for name in names:
+        bar = _Progress(1.0, name, False)
+        progress = None
+        if _progress_enabled(args):
+            bar = _FigureProgress(name)
+            progress = bar
+        try:
+            fo = FIGURES[name](out, progress=progress)
+        finally:
+            bar.close()
+        print(fo.summary)
+        for f in fo.files:
+            print(f"  wrote {f}")
+    return 0
+
+
+class _FigureProgress:
+    """Progress over the runs of one figure (each run reports its own model time)."""
+
+    def __init__(self, name: str):
+        from tqdm import tqdm
+
+        self.bar = tqdm(desc=name, unit="t", file=sys.stderr, leave=False,
+                        bar_format="{desc}: t = {n:.0f} [{elapsed}]")
+        self.last = 0.0
+
+    def __call__(self, t: float):
+        if t < self.last:
+            self.last = 0.0
+        self.bar.update(t - self.last)
+        self.last = t
+
+    def close(self):
+        self.bar.close()
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="headway", description=__doc__.split("\n\n")[0])
+    p.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = p.add_subparsers(dest="command")
+
+    r = sub.add_parser("run", help="simulate one scenario file and write netCDF")
+    r.add_argument("scenario", help="scenario TOML file")
+    r.add_argument("-o", "--output", required=True, help="output netCDF file (.nc)")
+    r.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
+    r.set_defaults(func=_cmd_run)
+
+    f = sub.add_parser("reproduce", help="reproduce the paper's figures")
+    f.add_argument("figures", nargs="+", help="figure names (fig1, fig4, ...) or 'all'")
+    f.add_argument("--out", default="figures", help="output folder (default: figures)")
+    f.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
+    f.set_defaults(func=_cmd_reproduce)
+    return p
+
+
+def main(argv=None) -> int:
+    from .io.scenario import ScenarioError
+
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.version:
+        from . import __version__
+
+        print(__version__)
+        return 0
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return args.func(args)
+    except (ScenarioError, _UsageError) as exc:
+        print(f"headway: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("headway: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

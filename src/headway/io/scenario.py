@@ -1,0 +1,256 @@
+"""Scenario files: TOML -> validated, frozen parameters, with errors by dotted key.
+
+A scenario has the sections ``[vehicle]``, ``[initial]``, ``[control]``, ``[simulation]`` (and
+``[shedding]`` for the foil). Every key is checked: unknown keys, non-finite numbers, values out
+of range and malformed schedules raise :class:`ScenarioError`, whose message names the key by its
+dotted path (``vehicle.m``), the value found and what is allowed.
+
+The cart's keys (the public contract)::
+
+    [vehicle]   kind = "cart", a, b, M, J, m
+    [initial]   x, y, theta, u, omega, c (number or "auto"), c_dot      (all default 0)
+    [control]   law = "proportional" | "prescribed" | "none"
+                kp = number or [[t0, kp0], [t1, kp1], ...], heading = [[t, value], ...], kp_sign
+                prescribed: offset, amplitude, frequency, phase
+    [simulation] t_final, output_dt, rtol, atol, c_limit
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..control.laws import NoControl, Prescribed, Proportional
+from ..control.schedules import Schedule
+from ..models.cart import CartParameters
+from ..simulation.cart import CartInitial, CartNumerics
+
+__all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "simulate"]
+
+_CART_VEHICLE = {"kind", "a", "b", "M", "J", "m"}
+_CART_INITIAL = {"x", "y", "theta", "u", "omega", "c", "c_dot"}
+_CONTROL_COMMON = {"law", "kp", "heading", "kp_sign", "offset", "amplitude", "frequency", "phase"}
+_CART_SIMULATION = {"t_final", "output_dt", "rtol", "atol", "c_limit"}
+_LAWS = ("proportional", "prescribed", "none")
+
+
+class ScenarioError(ValueError):
+    """A scenario value that is not allowed.
+
+    Attributes
+    ----------
+    key : str
+        Dotted path of the offending key (``"vehicle.m"``).
+    value : object
+        The value found.
+    allowed : str
+        What would have been accepted.
+    """
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"{key} = {value!r}: {allowed}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, ready to simulate."""
+
+    kind: str
+    vehicle: Any
+    initial: Any
+    control: Any
+    simulation: Any
+    shedding: Any = None
+    source: str = ""
+    raw: dict = field(default_factory=dict, repr=False, compare=False)
+
+
+# -- small validators -------------------------------------------------------------------------
+
+def _number(key: str, v: Any, *, minimum: float | None = None, strict: bool = False,
+            maximum: float | None = None) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioError(key, v, "must be a number")
+    v = float(v)
+    if not math.isfinite(v):
+        raise ScenarioError(key, v, "must be a finite number")
+    if minimum is not None:
+        if strict and not v > minimum:
+            raise ScenarioError(key, v, f"must be > {minimum:g}")
+        if not strict and v < minimum:
+            raise ScenarioError(key, v, f"must be >= {minimum:g}")
+    if maximum is not None and v > maximum:
+        raise ScenarioError(key, v, f"must be <= {maximum:g}")
+    return v
+
+
+def _table(raw: dict, name: str, allowed: set[str], required: bool = True) -> dict:
+    sec = raw.get(name)
+    if sec is None:
+        if required:
+            raise ScenarioError(name, None, f"missing section [{name}]")
+        return {}
+    if not isinstance(sec, dict):
+        raise ScenarioError(name, sec, "must be a table")
+    for k in sec:
+        if k not in allowed:
+            raise ScenarioError(f"{name}.{k}", sec[k], f"unknown key; allowed keys: {', '.join(sorted(allowed))}")
+    return sec
+
+
+def _schedule(key: str, v: Any, *, positive: bool = False) -> Schedule:
+    """A number (constant) or ``[[t0, v0], [t1, v1], ...]`` with strictly increasing times."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        val = _number(key, v, minimum=0.0 if positive else None, strict=positive)
+        return Schedule.constant(val)
+    if not isinstance(v, list) or not v:
+        raise ScenarioError(key, v, "must be a number or a non-empty list [[time, value], ...]")
+    times, values = [], []
+    for i, pair in enumerate(v):
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise ScenarioError(f"{key}[{i}]", pair, "must be a pair [time, value]")
+        t = _number(f"{key}[{i}][0]", pair[0], minimum=0.0)
+        val = _number(f"{key}[{i}][1]", pair[1], minimum=0.0 if positive else None, strict=positive)
+        if not times and t != 0.0:
+            raise ScenarioError(f"{key}[0][0]", t, "the first breakpoint must be at time 0")
+        if times and not t > times[-1]:
+            raise ScenarioError(f"{key}[{i}][0]", t, f"schedule times must be strictly increasing (previous {times[-1]:g})")
+        times.append(t)
+        values.append(val)
+    return Schedule(tuple(times), tuple(values))
+
+
+def _control(sec: dict, *, key: str = "control"):
+    law = sec.get("law", "proportional")
+    if law not in _LAWS:
+        raise ScenarioError(f"{key}.law", law, f"must be one of {', '.join(map(repr, _LAWS))}")
+    used = {"law"}
+    if law == "proportional":
+        if "kp" not in sec:
+            raise ScenarioError(f"{key}.kp", None, "required by law = 'proportional' (a number or a schedule)")
+        kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        heading = _schedule(f"{key}.heading", sec.get("heading", 0.0))
+        sign = sec.get("kp_sign", 1)
+        if sign not in (1, -1):
+            raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
+        used |= {"kp", "heading", "kp_sign"}
+        ctl = Proportional(kp, heading, float(sign))
+    elif law == "prescribed":
+        vals = {n: _number(f"{key}.{n}", sec.get(n, d)) for n, d in
+                (("offset", 0.0), ("amplitude", 0.0), ("frequency", 1.0), ("phase", 0.0))}
+        used |= set(vals)
+        ctl = Prescribed(**vals)
+    else:
+        ctl = NoControl()
+    return ctl, used
+
+
+def _check_unused(sec: dict, used: set[str], law: str, key: str = "control"):
+    for k in sec:
+        if k not in used:
+            raise ScenarioError(f"{key}.{k}", sec[k], f"not used by law = {law!r}")
+
+
+# -- the cart ---------------------------------------------------------------------------------
+
+def _cart(raw: dict, source: str) -> Scenario:
+    veh = _table(raw, "vehicle", _CART_VEHICLE)
+    ini = _table(raw, "initial", _CART_INITIAL, required=False)
+    con = _table(raw, "control", _CONTROL_COMMON)
+    sim = _table(raw, "simulation", _CART_SIMULATION, required=False)
+    defaults = CartParameters()
+    pars = {}
+    for name in ("a", "b"):
+        pars[name] = _number(f"vehicle.{name}", veh.get(name, getattr(defaults, name)))
+    pars["M"] = _number("vehicle.M", veh.get("M", defaults.M), minimum=0.0, strict=True)
+    pars["J"] = _number("vehicle.J", veh.get("J", defaults.J), minimum=0.0, strict=True)
+    pars["m"] = _number("vehicle.m", veh.get("m", defaults.m), minimum=0.0)
+    vehicle = CartParameters(**pars)
+
+    control, used = _control(con)
+    _check_unused(con, used, control.name)
+
+    init = {}
+    for name in ("x", "y", "theta", "u", "omega", "c_dot"):
+        init[name] = _number(f"initial.{name}", ini.get(name, 0.0))
+    c = ini.get("c", 0.0)
+    if c == "auto":
+        if control.name != "proportional":
+            raise ScenarioError("initial.c", c, f"'auto' needs control.law = 'proportional' (got {control.name!r}); give a number")
+        init["c"] = "auto"
+    elif isinstance(c, str):
+        raise ScenarioError("initial.c", c, "must be a number or 'auto'")
+    else:
+        init["c"] = _number("initial.c", c)
+    if control.name == "prescribed":
+        for name in ("c", "c_dot"):
+            if name in ini:
+                raise ScenarioError(f"initial.{name}", ini[name], "set by the prescribed law (offset, amplitude, frequency, phase); remove it")
+    initial = CartInitial(**init)
+
+    d = CartNumerics()
+    t_final = _number("simulation.t_final", sim.get("t_final", d.t_final), minimum=0.0, strict=True)
+    output_dt = _number("simulation.output_dt", sim.get("output_dt", d.output_dt), minimum=0.0, strict=True)
+    if output_dt > t_final:
+        raise ScenarioError("simulation.output_dt", output_dt, f"must be <= simulation.t_final = {t_final:g}")
+    rtol = _number("simulation.rtol", sim.get("rtol", d.rtol), minimum=0.0, strict=True, maximum=0.1)
+    atol = _number("simulation.atol", sim.get("atol", d.atol), minimum=0.0, strict=True)
+    c_limit = _number("simulation.c_limit", sim.get("c_limit", d.c_limit), minimum=0.0, strict=True)
+    numerics = CartNumerics(t_final=t_final, output_dt=output_dt, rtol=rtol, atol=atol, c_limit=c_limit)
+    return Scenario("cart", vehicle, initial, control, numerics, None, source, raw)
+
+
+# -- entry points -----------------------------------------------------------------------------
+
+def parse_scenario(raw: dict, source: str = "") -> Scenario:
+    """Validate a scenario given as a dict (the parsed TOML)."""
+    if not isinstance(raw, dict):
+        raise ScenarioError("<scenario>", raw, "must be a table of sections")
+    allowed_sections = {"vehicle", "initial", "control", "simulation", "shedding"}
+    for k in raw:
+        if k not in allowed_sections:
+            raise ScenarioError(k, raw[k], f"unknown section; allowed: {', '.join(sorted(allowed_sections))}")
+    veh = raw.get("vehicle")
+    if not isinstance(veh, dict):
+        raise ScenarioError("vehicle", veh, "missing section [vehicle] with kind = 'cart' or 'foil'")
+    kind = veh.get("kind")
+    if kind == "cart":
+        if "shedding" in raw:
+            raise ScenarioError("shedding", raw["shedding"], "only for vehicle.kind = 'foil'")
+        return _cart(raw, source)
+    if kind == "foil":
+        from .foil_scenario import parse_foil
+
+        return parse_foil(raw, source)
+    raise ScenarioError("vehicle.kind", kind, "must be 'cart' or 'foil'")
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError("<file>", str(path), f"cannot be read ({exc.strerror})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError("<file>", str(path), f"is not valid TOML ({exc})") from None
+    return parse_scenario(raw, str(path))
+
+
+def simulate(scenario: Scenario, progress=None):
+    """Run a validated scenario and return its :class:`~headway.simulation.result.Result`."""
+    if scenario.kind == "cart":
+        from ..simulation.cart import simulate_cart
+
+        res = simulate_cart(scenario.vehicle, scenario.initial, scenario.control, scenario.simulation, progress=progress)
+    else:
+        from .foil_scenario import simulate_foil_scenario
+
+        res = simulate_foil_scenario(scenario, progress=progress)
+    res.attrs["scenario_source"] = scenario.source
+    return res

@@ -1,0 +1,201 @@
+"""The cart with a laterally moving mass, reduced to its nonholonomic momentum.
+
+A Chaplygin-sleigh variant (paper, Section 2). Conventions:
+
+* ``(x, y)`` is the lab position of the **cart's** centre of mass (mass ``M``, moment of inertia
+  ``J`` about it); ``theta`` is the counter-clockwise angle from the lab x axis to the cart's
+  longitudinal (forward) axis.
+* The wheel contact lies a distance ``a`` **behind** the centre of mass and cannot slip
+  sideways: ``-sin(theta) x' + cos(theta) y' - a theta' = 0``. ``a < 0`` puts the wheel ahead.
+* The point mass ``m`` sits at body coordinates ``(b, c)``: ``b`` forward (constant), ``c`` to the
+  left (the input). ``m = 0`` is the classical Chaplygin sleigh.
+* ``u = cos(theta) x' + sin(theta) y'`` is the forward speed of the cart's centre of mass; its
+  lateral velocity is ``a theta'``.
+
+Reduced equations (derived in :mod:`headway.models.cart_symbolic` and tested against it)::
+
+    A     = (a+b) m + a M
+    B     = J + m (a+b)^2 + a^2 M              moment of inertia about the wheel contact
+    Delta = B (m+M) + m M c^2                  > 0
+    p1 = (B + m c^2) theta' - m c u + m (a+b) c'     angular momentum about the wheel contact
+    p2 = (m+M) u - m c theta'                         forward linear momentum
+    P_lat = A theta' + m c'                           lateral linear momentum
+    theta' = [(m+M)(p1 - m (a+b) c') + m c p2] / Delta
+    u      = [(B + m c^2) p2 + m c (p1 - m (a+b) c')] / Delta
+    p1' = -u P_lat,    p2' = theta' P_lat             (c'' does not enter)
+    x' = u cos(theta) - a theta' sin(theta),   y' = u sin(theta) + a theta' cos(theta)
+
+The state vector used by the integrators is ``(x, y, theta, p1, p2, c, c')``; ``c''`` comes from the
+control law. Units are any consistent set (lengths L, masses M, time T); momenta p1 in M L^2/T,
+p2 in M L/T.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = [
+    "CartParameters",
+    "STATE_NAMES",
+    "velocities",
+    "nonholonomic_momentum",
+    "momentum_rates",
+    "state_derivative",
+    "state_from_velocities",
+    "lateral_momentum",
+    "energy",
+    "constraint_residual",
+    "centre_of_mass_velocity",
+    "judicious_offset_estimate",
+]
+
+STATE_NAMES = ("x", "y", "theta", "p1", "p2", "c", "c_dot")
+
+
+@dataclass(frozen=True)
+class CartParameters:
+    """Physical parameters of the cart.
+
+    Parameters
+    ----------
+    a : float
+        Distance from the wheel contact forward to the cart's centre of mass (L); may be negative.
+    b : float
+        Forward body coordinate of the moving mass, measured from the cart's centre of mass (L);
+        may be negative.
+    M : float
+        Mass of the cart (M), > 0.
+    J : float
+        Moment of inertia of the cart about its own centre of mass (M L^2), > 0.
+    m : float
+        Moving point mass (M), >= 0; 0 gives the classical Chaplygin sleigh.
+    """
+
+    a: float = 3.0
+    b: float = 2.0
+    M: float = 1.0
+    J: float = 4.0
+    m: float = 0.5
+
+    def __post_init__(self):
+        for name in ("a", "b", "M", "J", "m"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, got {v!r}")
+        if self.M <= 0:
+            raise ValueError(f"M must be > 0, got {self.M}")
+        if self.J <= 0:
+            raise ValueError(f"J must be > 0, got {self.J}")
+        if self.m < 0:
+            raise ValueError(f"m must be >= 0, got {self.m}")
+
+    @property
+    def A(self) -> float:
+        """First moment about the wheel, (a+b) m + a M (M L)."""
+        return (self.a + self.b) * self.m + self.a * self.M
+
+    @property
+    def B(self) -> float:
+        """Moment of inertia about the wheel contact with the mass at c = 0 (M L^2)."""
+        return self.J + self.m * (self.a + self.b) ** 2 + self.a**2 * self.M
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _delta(p: CartParameters, c):
+    return p.B * (p.m + p.M) + p.m * p.M * c * c
+
+
+def velocities(p: CartParameters, p1, p2, c, c_dot):
+    """Heading rate theta' (1/T) and forward speed u (L/T) from the nonholonomic momentum."""
+    d = _delta(p, c)
+    q = p1 - p.m * (p.a + p.b) * c_dot
+    theta_dot = ((p.m + p.M) * q + p.m * c * p2) / d
+    u = ((p.B + p.m * c * c) * p2 + p.m * c * q) / d
+    return theta_dot, u
+
+
+def nonholonomic_momentum(p: CartParameters, u, theta_dot, c, c_dot):
+    """(p1, p2): angular momentum about the wheel contact and forward linear momentum."""
+    p1 = (p.B + p.m * c * c) * theta_dot - p.m * c * u + p.m * (p.a + p.b) * c_dot
+    p2 = (p.m + p.M) * u - p.m * c * theta_dot
+    return p1, p2
+
+
+def lateral_momentum(p: CartParameters, theta_dot, c_dot):
+    """Lateral linear momentum A theta' + m c' (M L/T); the wheel force is its rate."""
+    return p.A * theta_dot + p.m * c_dot
+
+
+def momentum_rates(p: CartParameters, p1, p2, c, c_dot):
+    """(p1', p2') = (-u P_lat, theta' P_lat); independent of c''."""
+    theta_dot, u = velocities(p, p1, p2, c, c_dot)
+    plat = lateral_momentum(p, theta_dot, c_dot)
+    return -u * plat, theta_dot * plat
+
+
+def state_derivative(p: CartParameters, state, c_ddot):
+    """Derivative of the state ``(x, y, theta, p1, p2, c, c')`` for a given ``c''``."""
+    x, y, th, p1, p2, c, cd = state
+    theta_dot, u = velocities(p, p1, p2, c, cd)
+    plat = p.A * theta_dot + p.m * cd
+    ct, st = math.cos(th), math.sin(th)
+    return (
+        u * ct - p.a * theta_dot * st,
+        u * st + p.a * theta_dot * ct,
+        theta_dot,
+        -u * plat,
+        theta_dot * plat,
+        cd,
+        c_ddot,
+    )
+
+
+def state_from_velocities(p: CartParameters, x, y, theta, u, omega, c, c_dot):
+    """The state vector for given position, forward speed ``u`` and heading rate ``omega``."""
+    p1, p2 = nonholonomic_momentum(p, u, omega, c, c_dot)
+    return np.array([x, y, theta, p1, p2, c, c_dot], dtype=float)
+
+
+def energy(p: CartParameters, u, theta_dot, c, c_dot):
+    """Kinetic energy of cart and mass (M L^2/T^2), from the Lagrangian on the constraint.
+
+    Body-frame velocity of the cart's centre of mass: (u, a theta'); of the mass:
+    (u - c theta', (a+b) theta' + c').
+    """
+    cart = 0.5 * p.M * (u * u + (p.a * theta_dot) ** 2) + 0.5 * p.J * theta_dot**2
+    mass = 0.5 * p.m * ((u - c * theta_dot) ** 2 + ((p.a + p.b) * theta_dot + c_dot) ** 2)
+    return cart + mass
+
+
+def centre_of_mass_velocity(p: CartParameters, theta, u, theta_dot):
+    """Lab velocity (x', y') of the cart's centre of mass (the reconstruction equation)."""
+    ct, st = np.cos(theta), np.sin(theta)
+    return u * ct - p.a * theta_dot * st, u * st + p.a * theta_dot * ct
+
+
+def constraint_residual(p: CartParameters, theta, x_dot, y_dot, theta_dot):
+    """Lateral velocity of the wheel contact, -sin(theta) x' + cos(theta) y' - a theta' (L/T).
+
+    Zero on every admissible motion. The reduced integrator builds x', y' from the constraint,
+    so there it checks the reconstruction; for the unreduced Lagrange-d'Alembert integrator it
+    measures drift off the constraint.
+    """
+    return -np.sin(theta) * x_dot + np.cos(theta) * y_dot - p.a * theta_dot
+
+
+def judicious_offset_estimate(p: CartParameters, theta0: float, theta_desired: float) -> float:
+    """Linearised estimate of the initial mass offset c(0) that lets c and c' decay.
+
+    From rest with c'(0) = 0 the angular momentum about the wheel starts at p1 = 0 and changes
+    only at second order in the speed (p1' = -u P_lat), so B theta' + m (a+b) c' ~ 0 while the cart
+    is slow: a heading change theta_desired - theta0 goes with an offset change -B/(m (a+b)) times
+    it. For c to end at 0, c(0) ~ B (theta_desired - theta0) / (m (a+b)). A starting guess for the
+    root finder only.
+    """
+    if p.m == 0 or p.a + p.b == 0:
+        return 0.0
+    return p.B * (theta_desired - theta0) / (p.m * (p.a + p.b))

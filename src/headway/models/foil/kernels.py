@@ -1,0 +1,617 @@
+"""O(N^2) point-vortex sums: numba kernels beside their numpy twins.
+
+Conventions (all sums)
+----------------------
+* Points are complex numbers ``x + i y`` in units of length (the circle plane is
+  scaled so that the body is the unit circle ``|sigma| = 1``).
+* A circulation ``Gamma`` (length^2 / time) is positive counter-clockwise.  The
+  complex potential of a vortex at ``sigma_k`` is
+  ``w = -(i Gamma_k / 2 pi) log(sigma - sigma_k)``, so a counter-clockwise vortex
+  at the origin induces the velocity ``(-y, x) Gamma / (2 pi r^2)``.
+* Every sum returns the complex derivative of the potential, ``dW/dsigma``, which
+  is the *conjugate* velocity ``u - i v`` (length / time) in that plane.
+* Circle plane: vortex ``k`` comes with its image of circulation ``-Gamma_k`` at
+  the inverse point ``1 / conj(sigma_k)`` inside the body, so that the unit circle
+  is a streamline:
+
+      dW/dsigma = sum_k -(i Gamma_k / 2 pi) [1/(sigma - sigma_k) - 1/(sigma - 1/conj(sigma_k))].
+
+  Sources must lie outside the body (``|sigma_k| > 1``); this is not checked.
+* Optional blob core ``delta >= 0`` (length), applied to the direct
+  vortex-vortex term only: ``1/d -> conj(d) / (|d|^2 + delta^2)``.  ``delta = 0``
+  is the point vortex.  Image terms are never smoothed (the image lies inside
+  the body, away from any point of the fluid).
+
+Layers
+------
+For each sum there is
+
+* a public function (``induced_dw``, ``self_induced_dw``, ``biot_savart``) taking
+  complex array_like input and choosing a back-end;
+* ``*_numba``: the compiled direct sum, working on separate real and imaginary
+  float64 arrays, tiled over targets, with a parallel driver
+  (``numba.njit(parallel=True, fastmath=False, cache=True)``, ``prange`` over
+  the tiles) and a serial one over the same tile code;
+* ``*_numpy``: the slow, obvious, vectorised twin that the tests compare against.
+
+Back-end choice (``backend="auto"``): the numpy twin for fewer than
+:data:`NUMBA_MIN_PAIRS` target-source pairs, the serial numba kernel up to
+:data:`NUMBA_PARALLEL_MIN_PAIRS` pairs, the parallel one beyond.  Both thresholds
+were measured with ``benchmarks/bench_kernels.py`` (see ``docs/performance.md``).
+The parallel kernels use numba's thread pool (``NUMBA_NUM_THREADS``, or
+``numba.set_num_threads``); when several processes share the cores (parameter
+sweeps), give each one thread or pass ``backend="numba-serial"``, since a
+thread that waits for a busy core stalls the whole parallel call.
+
+Kernel design
+-------------
+The targets are cut into tiles of :data:`TILE` points, one ``prange`` iteration
+per tile.  Inside a tile the loop over sources is outermost and the loop over the
+tile's targets innermost, so each target accumulates into its own slot: the inner
+loop vectorises without reassociating any floating-point sum (``fastmath`` stays
+off and the result does not depend on the thread count).  The tile's targets and
+accumulators stay in L1 cache while the sources stream past.  Complex division is
+avoided: ``1/(x + i y) = (x - i y)/(x^2 + y^2)``, and the direct and image
+denominators share a single division.  The kernels are compiled with
+``error_model="numpy"``: a zero divisor gives inf/nan as in the numpy twins
+instead of a Python ZeroDivisionError check, which would stop the inner loop
+from vectorising.  Measured: split real arrays beat complex128 arrays (see the
+layout table in ``docs/performance.md``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "NUMBA_MIN_PAIRS",
+    "NUMBA_PARALLEL_MIN_PAIRS",
+    "TILE",
+    "induced_dw",
+    "induced_dw_numba",
+    "induced_dw_numpy",
+    "self_induced_dw",
+    "self_induced_dw_numba",
+    "self_induced_dw_numpy",
+    "biot_savart",
+    "biot_savart_numba",
+    "biot_savart_numpy",
+]
+
+#: Targets per tile of the numba kernels (tile sizes from 128 to 1024 run within
+#: a few per cent of each other; see docs/performance.md).
+TILE = 256
+
+#: ``backend="auto"`` uses the numpy twin below this many target-source pairs.
+#: Measured: once loaded, the serial numba kernel is faster than the numpy twin
+#: at every size (about 5 us against 17 us per call for a single pair), so only
+#: empty input goes to numpy.  The first numba call of a process pays a one-off
+#: load of the compiled code from the cache (a fraction of a second; a few
+#: seconds of compilation when there is no cache yet).
+NUMBA_MIN_PAIRS = 1
+
+#: ``backend="auto"`` / ``"numba"`` switch from the serial to the parallel
+#: (``prange``) kernel at this many pairs.  Measured on 2 cores: the two break
+#: even near 256 x 256 pairs and the parallel one is clearly faster from about
+#: 512 x 512 on, when the cores are otherwise idle.
+NUMBA_PARALLEL_MIN_PAIRS = 100_000
+
+_INV_2PI = 1.0 / (2.0 * math.pi)
+_NUMPY_BLOCK = 1 << 18  # pair-matrix entries per block of the numpy twins
+
+_BACKENDS = ("auto", "numpy", "numba", "numba-serial", "numba-parallel")
+
+
+# --------------------------------------------------------------------------
+# numba kernels (real arithmetic on split real / imaginary arrays)
+# --------------------------------------------------------------------------
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _images(sx, sy, gam):  # pragma: no cover - compiled
+    """Image points 1/conj(sigma) = sigma/|sigma|^2 and strengths Gamma/(2 pi)."""
+    n = sx.size
+    ix = np.empty(n)
+    iy = np.empty(n)
+    c = np.empty(n)
+    for j in range(n):
+        r2 = sx[j] * sx[j] + sy[j] * sy[j]
+        ix[j] = sx[j] / r2
+        iy[j] = sy[j] / r2
+        c[j] = gam[j] * _INV_2PI
+    return ix, iy, c
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _strengths(gam):  # pragma: no cover - compiled
+    c = np.empty(gam.size)
+    for j in range(gam.size):
+        c[j] = gam[j] * _INV_2PI
+    return c
+
+
+# One tile of targets (X, Y), accumulating into (R, Im).  The tile arrays are
+# views indexed from 0, which lets LLVM prove the indices non-negative and
+# vectorise the inner loop.  For a pair (target t, vortex j) with direct offset
+# d = t - sigma_j, image offset e = t - 1/conj(sigma_j), p = |d|^2 + delta^2,
+# q = |e|^2 and c = Gamma_j/(2 pi):
+#   -(i c) conj(d)/p + (i c) conj(e)/q  ->  Re += c (e_y/q - d_y/p),  Im += c (e_x/q - d_x/p)
+# and the two reciprocals share one division: c/p = s q, c/q = s p, s = c/(p q).
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _tile_vortices_images(X, Y, R, Im, sx, sy, ix, iy, c, d2):  # pragma: no cover - compiled
+    m = X.size
+    for j in range(sx.size):
+        xj = sx[j]
+        yj = sy[j]
+        xm = ix[j]
+        ym = iy[j]
+        cj = c[j]
+        for i in range(m):
+            dx = X[i] - xj
+            dy = Y[i] - yj
+            ex = X[i] - xm
+            ey = Y[i] - ym
+            p = dx * dx + dy * dy + d2
+            q = ex * ex + ey * ey
+            s = cj / (p * q)
+            a = s * q  # c / p   (direct)
+            w = s * p  # c / q   (image)
+            R[i] += w * ey - a * dy
+            Im[i] += w * ex - a * dx
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _tile_self_vortices_images(X, Y, R, Im, i0, sx, sy, ix, iy, c, d2):  # pragma: no cover - compiled
+    # The tile holds vortices i0 .. i0 + m - 1 themselves.
+    m = X.size
+    for j in range(sx.size):
+        xj = sx[j]
+        yj = sy[j]
+        xm = ix[j]
+        ym = iy[j]
+        cj = c[j]
+        # local targets other than vortex j get both terms: split the range around it
+        if i0 <= j < i0 + m:
+            lo = j - i0
+            hi = lo + 1
+        else:
+            lo = m
+            hi = m
+        for i in range(lo):
+            dx = X[i] - xj
+            dy = Y[i] - yj
+            ex = X[i] - xm
+            ey = Y[i] - ym
+            p = dx * dx + dy * dy + d2
+            q = ex * ex + ey * ey
+            s = cj / (p * q)
+            a = s * q
+            w = s * p
+            R[i] += w * ey - a * dy
+            Im[i] += w * ex - a * dx
+        for i in range(hi, m):
+            dx = X[i] - xj
+            dy = Y[i] - yj
+            ex = X[i] - xm
+            ey = Y[i] - ym
+            p = dx * dx + dy * dy + d2
+            q = ex * ex + ey * ey
+            s = cj / (p * q)
+            a = s * q
+            w = s * p
+            R[i] += w * ey - a * dy
+            Im[i] += w * ex - a * dx
+        # vortex j itself: its own image only (its own log term is omitted)
+        if lo < hi:
+            ex = xj - xm
+            ey = yj - ym
+            w = cj / (ex * ex + ey * ey)
+            R[lo] += w * ey
+            Im[lo] += w * ex
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _tile_self_vortices(X, Y, R, Im, i0, zx, zy, c, d2):  # pragma: no cover - compiled
+    # Unbounded plane, no images; the tile holds vortices i0 .. i0 + m - 1.
+    m = X.size
+    for j in range(zx.size):
+        xj = zx[j]
+        yj = zy[j]
+        cj = c[j]
+        if i0 <= j < i0 + m:
+            lo = j - i0
+            hi = lo + 1
+        else:
+            lo = m
+            hi = m
+        for i in range(lo):
+            dx = X[i] - xj
+            dy = Y[i] - yj
+            a = cj / (dx * dx + dy * dy + d2)
+            R[i] -= a * dy
+            Im[i] -= a * dx
+        for i in range(hi, m):
+            dx = X[i] - xj
+            dy = Y[i] - yj
+            a = cj / (dx * dx + dy * dy + d2)
+            R[i] -= a * dy
+            Im[i] -= a * dx
+
+
+# Drivers: the same tiles, in parallel (prange over target tiles) or in series.
+# Separate functions (not one function jitted twice) so that their caches differ.
+
+
+@njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
+def _induced_dw_parallel(tx, ty, sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    """Circle plane, vortices plus images, at targets; returns (Re, Im) of dW/dsigma."""
+    ix, iy, c = _images(sx, sy, gam)
+    nt = tx.size
+    ur = np.zeros(nt)
+    ui = np.zeros(nt)
+    for b in prange((nt + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, nt)
+        _tile_vortices_images(tx[i0:i1], ty[i0:i1], ur[i0:i1], ui[i0:i1], sx, sy, ix, iy, c, delta * delta)
+    return ur, ui
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _induced_dw_serial(tx, ty, sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    ix, iy, c = _images(sx, sy, gam)
+    nt = tx.size
+    ur = np.zeros(nt)
+    ui = np.zeros(nt)
+    for b in range((nt + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, nt)
+        _tile_vortices_images(tx[i0:i1], ty[i0:i1], ur[i0:i1], ui[i0:i1], sx, sy, ix, iy, c, delta * delta)
+    return ur, ui
+
+
+@njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
+def _self_induced_dw_parallel(sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    """Circle plane, at each vortex: all other vortices plus all images (own image kept)."""
+    ix, iy, c = _images(sx, sy, gam)
+    n = sx.size
+    ur = np.zeros(n)
+    ui = np.zeros(n)
+    for b in prange((n + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, n)
+        _tile_self_vortices_images(sx[i0:i1], sy[i0:i1], ur[i0:i1], ui[i0:i1], i0, sx, sy, ix, iy, c, delta * delta)
+    return ur, ui
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _self_induced_dw_serial(sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    ix, iy, c = _images(sx, sy, gam)
+    n = sx.size
+    ur = np.zeros(n)
+    ui = np.zeros(n)
+    for b in range((n + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, n)
+        _tile_self_vortices_images(sx[i0:i1], sy[i0:i1], ur[i0:i1], ui[i0:i1], i0, sx, sy, ix, iy, c, delta * delta)
+    return ur, ui
+
+
+@njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
+def _biot_savart_parallel(zx, zy, gam, delta, tile):  # pragma: no cover - compiled
+    """Free vortices, no body, at each vortex (self excluded); returns (Re, Im) of u - i v."""
+    c = _strengths(gam)
+    n = zx.size
+    ur = np.zeros(n)
+    ui = np.zeros(n)
+    for b in prange((n + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, n)
+        _tile_self_vortices(zx[i0:i1], zy[i0:i1], ur[i0:i1], ui[i0:i1], i0, zx, zy, c, delta * delta)
+    return ur, ui
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _biot_savart_serial(zx, zy, gam, delta, tile):  # pragma: no cover - compiled
+    c = _strengths(gam)
+    n = zx.size
+    ur = np.zeros(n)
+    ui = np.zeros(n)
+    for b in range((n + tile - 1) // tile):
+        i0 = b * tile
+        i1 = min(i0 + tile, n)
+        _tile_self_vortices(zx[i0:i1], zy[i0:i1], ur[i0:i1], ui[i0:i1], i0, zx, zy, c, delta * delta)
+    return ur, ui
+
+
+# --------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------
+
+
+def _as_points(z, name):
+    z = np.asarray(z, dtype=np.complex128)
+    if z.ndim > 1:
+        raise ValueError(f"{name} must be a scalar or a 1-D array of complex points")
+    return np.atleast_1d(z)
+
+
+def _as_gammas(gammas, n):
+    g = np.asarray(gammas, dtype=np.float64)
+    if g.ndim == 0:
+        g = np.full(n, float(g))
+    if g.shape != (n,):
+        raise ValueError(f"gammas must have shape ({n},), got {g.shape}")
+    return np.ascontiguousarray(g)
+
+
+def _check_delta(delta):
+    delta = float(delta)
+    if not delta >= 0.0:
+        raise ValueError(f"delta must be >= 0, got {delta}")
+    return delta
+
+
+def _check_tile(tile):
+    tile = int(tile)
+    if tile < 1:
+        raise ValueError(f"tile must be >= 1, got {tile}")
+    return tile
+
+
+def _split(z):
+    return np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
+
+
+def _backend(backend, npairs):
+    """'numpy', 'serial' or 'parallel' for a public call with ``npairs`` pairs."""
+    if backend not in _BACKENDS:
+        raise ValueError(f"backend must be one of {_BACKENDS}, got {backend!r}")
+    if backend == "numpy" or (backend == "auto" and npairs < NUMBA_MIN_PAIRS):
+        return "numpy"
+    if backend == "numba-serial":
+        return "serial"
+    if backend == "numba-parallel":
+        return "parallel"
+    return "parallel" if npairs >= NUMBA_PARALLEL_MIN_PAIRS else "serial"
+
+
+def _parallel(parallel, npairs):
+    if parallel is None:
+        return npairs >= NUMBA_PARALLEL_MIN_PAIRS
+    return bool(parallel)
+
+
+def _blocks(n_rows, n_cols):
+    """Row ranges keeping each numpy pair block near _NUMPY_BLOCK entries."""
+    step = max(1, _NUMPY_BLOCK // max(n_cols, 1))
+    for r0 in range(0, n_rows, step):
+        yield r0, min(r0 + step, n_rows)
+
+
+# --------------------------------------------------------------------------
+# circle plane: vortices and their images, at arbitrary targets
+# --------------------------------------------------------------------------
+
+
+def induced_dw_numba(targets, sources, gammas, delta=0.0, *, tile=TILE, parallel=None):
+    """Compiled :func:`induced_dw`.
+
+    Parameters and return value as in :func:`induced_dw`.  ``tile`` is the number
+    of targets per tile; ``parallel`` picks the ``prange`` kernel (True), the
+    serial one (False) or decides by size (None: ``NUMBA_PARALLEL_MIN_PAIRS``).
+    """
+    t = np.asarray(targets, dtype=np.complex128)
+    shape = t.shape
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    tx, ty = _split(t.ravel())
+    sx, sy = _split(s)
+    kernel = _induced_dw_parallel if _parallel(parallel, t.size * s.size) else _induced_dw_serial
+    ur, ui = kernel(tx, ty, sx, sy, g, _check_delta(delta), _check_tile(tile))
+    return (ur + 1j * ui).reshape(shape)
+
+
+def induced_dw_numpy(targets, sources, gammas, delta=0.0):
+    """Numpy twin of :func:`induced_dw`: the literal complex formula, in row blocks."""
+    t = np.asarray(targets, dtype=np.complex128)
+    shape = t.shape
+    t = t.ravel()
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    delta = _check_delta(delta)
+    image = 1.0 / np.conj(s)
+    coef = -1j * g / (2.0 * np.pi)
+    out = np.zeros(t.size, dtype=np.complex128)
+    for r0, r1 in _blocks(t.size, s.size):
+        d = t[r0:r1, None] - s[None, :]
+        direct = np.conj(d) / (np.abs(d) ** 2 + delta**2)
+        img = 1.0 / (t[r0:r1, None] - image[None, :])
+        out[r0:r1] = ((direct - img) * coef[None, :]).sum(axis=1)
+    return out.reshape(shape)
+
+
+def induced_dw(targets, sources, gammas, delta=0.0, *, backend="auto"):
+    """dW/dsigma at target points from circle-plane vortices and their images.
+
+    Evaluates, at every target ``sigma``,
+
+        dW/dsigma = sum_k -(i Gamma_k / 2 pi) [K(sigma - sigma_k) - 1/(sigma - 1/conj(sigma_k))],
+
+    with ``K(d) = conj(d) / (|d|^2 + delta^2)`` (``= 1/d`` for ``delta = 0``).
+    No term is excluded: targets are assumed not to coincide with sources (use
+    :func:`self_induced_dw` at the vortices themselves).  Only the vortices'
+    part of the flow is returned; body-motion terms are added elsewhere.
+
+    Parameters
+    ----------
+    targets : complex or array_like of complex, any shape (M points)
+        Circle-plane points where dW/dsigma is wanted (length units, body = unit
+        circle), e.g. a 2-D grid.
+    sources : (N,) array_like of complex
+        Vortex positions, ``|sigma_k| > 1`` (not checked).
+    gammas : float or (N,) array_like of float
+        Circulations Gamma_k (length^2/time), positive counter-clockwise.
+    delta : float, optional
+        Blob core radius (length) of the direct term, ``>= 0``; 0 (default) is
+        the point vortex.
+    backend : {"auto", "numpy", "numba", "numba-serial", "numba-parallel"}, optional
+        ``"auto"`` (default): numpy twin below ``NUMBA_MIN_PAIRS`` pairs, else
+        ``"numba"``, which runs the serial kernel below ``NUMBA_PARALLEL_MIN_PAIRS``
+        pairs and the parallel one from there on; the last two force a kernel.
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        dW/dsigma = u - i v (length/time) in the circle plane.
+    """
+    t = np.asarray(targets, dtype=np.complex128)
+    s = _as_points(sources, "sources")
+    kind = _backend(backend, t.size * s.size)
+    if kind == "numpy":
+        return induced_dw_numpy(t, s, gammas, delta)
+    return induced_dw_numba(t, s, gammas, delta, parallel=kind == "parallel")
+
+
+# --------------------------------------------------------------------------
+# circle plane: at the vortices themselves (own log term omitted)
+# --------------------------------------------------------------------------
+
+
+def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=None):
+    """Compiled :func:`self_induced_dw`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`."""
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    sx, sy = _split(s)
+    kernel = _self_induced_dw_parallel if _parallel(parallel, s.size * s.size) else _self_induced_dw_serial
+    ur, ui = kernel(sx, sy, g, _check_delta(delta), _check_tile(tile))
+    return ur + 1j * ui
+
+
+def self_induced_dw_numpy(sources, gammas, delta=0.0):
+    """Numpy twin of :func:`self_induced_dw`: full pair matrix, diagonal of the direct term zeroed."""
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    delta = _check_delta(delta)
+    image = 1.0 / np.conj(s)
+    coef = -1j * g / (2.0 * np.pi)
+    out = np.zeros(s.size, dtype=np.complex128)
+    for r0, r1 in _blocks(s.size, s.size):
+        d = s[r0:r1, None] - s[None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            direct = np.conj(d) / (np.abs(d) ** 2 + delta**2)
+        rows = np.arange(r0, r1)
+        direct[rows - r0, rows] = 0.0  # omit vortex k's own log term
+        img = 1.0 / (s[r0:r1, None] - image[None, :])  # every image, its own included
+        out[r0:r1] = ((direct - img) * coef[None, :]).sum(axis=1)
+    return out
+
+
+def self_induced_dw(sources, gammas, delta=0.0, *, backend="auto"):
+    """dW~_k/dsigma at each circle-plane vortex: every other vortex and every image.
+
+    For each vortex k,
+
+        dW~_k/dsigma = sum_{j != k} -(i Gamma_j / 2 pi) K(sigma_k - sigma_j)
+                       + sum_j (i Gamma_j / 2 pi) / (sigma_k - 1/conj(sigma_j)),
+
+    i.e. the vortex's own log term is omitted while its own image is kept (the
+    W~_k of the Routh-corrected vortex velocity).  ``K`` is the blob kernel of
+    :func:`induced_dw`.  The Routh term and the map derivative are applied by
+    the caller.
+
+    Parameters
+    ----------
+    sources : (N,) array_like of complex
+        Vortex positions in the circle plane, ``|sigma_k| > 1`` (not checked).
+    gammas : float or (N,) array_like of float
+        Circulations (length^2/time), positive counter-clockwise.
+    delta : float, optional
+        Blob core radius (length) of the vortex-vortex term, ``>= 0``.
+    backend : {"auto", "numpy", "numba", "numba-serial", "numba-parallel"}, optional
+        ``"auto"`` (default): numpy twin below ``NUMBA_MIN_PAIRS`` pairs, else
+        ``"numba"``, which runs the serial kernel below ``NUMBA_PARALLEL_MIN_PAIRS``
+        pairs and the parallel one from there on; the last two force a kernel.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        dW~_k/dsigma = u - i v (length/time) at each vortex, circle plane.
+    """
+    s = _as_points(sources, "sources")
+    kind = _backend(backend, s.size * s.size)
+    if kind == "numpy":
+        return self_induced_dw_numpy(s, gammas, delta)
+    return self_induced_dw_numba(s, gammas, delta, parallel=kind == "parallel")
+
+
+# --------------------------------------------------------------------------
+# lab plane: free vortices without a body
+# --------------------------------------------------------------------------
+
+
+def biot_savart_numba(z, gammas, delta=0.0, *, tile=TILE, parallel=None):
+    """Compiled :func:`biot_savart`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`."""
+    z = _as_points(z, "z")
+    g = _as_gammas(gammas, z.size)
+    zx, zy = _split(z)
+    kernel = _biot_savart_parallel if _parallel(parallel, z.size * z.size) else _biot_savart_serial
+    ur, ui = kernel(zx, zy, g, _check_delta(delta), _check_tile(tile))
+    return ur + 1j * ui
+
+
+def biot_savart_numpy(z, gammas, delta=0.0):
+    """Numpy twin of :func:`biot_savart`: full pair matrix with a zeroed diagonal."""
+    z = _as_points(z, "z")
+    g = _as_gammas(gammas, z.size)
+    delta = _check_delta(delta)
+    coef = -1j * g / (2.0 * np.pi)
+    out = np.zeros(z.size, dtype=np.complex128)
+    for r0, r1 in _blocks(z.size, z.size):
+        d = z[r0:r1, None] - z[None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            k = np.conj(d) / (np.abs(d) ** 2 + delta**2)
+        rows = np.arange(r0, r1)
+        k[rows - r0, rows] = 0.0
+        out[r0:r1] = (k * coef[None, :]).sum(axis=1)
+    return out
+
+
+def biot_savart(z, gammas, delta=0.0, *, backend="auto"):
+    """Conjugate velocity at each of N free point vortices in the unbounded plane.
+
+    For each vortex k (no body, no images, self excluded)
+
+        u_k - i v_k = sum_{j != k} -(i Gamma_j / 2 pi) conj(z_k - z_j) / (|z_k - z_j|^2 + delta^2).
+
+    A counter-clockwise (``Gamma > 0``) vortex at the origin moves a point at
+    ``(x, y)`` with ``(u, v) = Gamma (-y, x) / (2 pi r^2)`` (``delta = 0``).
+    Useful for wake diagnostics and as a closed-form test of the kernels.
+
+    Parameters
+    ----------
+    z : (N,) array_like of complex
+        Vortex positions (length).
+    gammas : float or (N,) array_like of float
+        Circulations (length^2/time), positive counter-clockwise.
+    delta : float, optional
+        Blob core radius (length), ``>= 0``; 0 (default) is the point vortex.
+    backend : {"auto", "numpy", "numba", "numba-serial", "numba-parallel"}, optional
+        ``"auto"`` (default): numpy twin below ``NUMBA_MIN_PAIRS`` pairs, else
+        ``"numba"``, which runs the serial kernel below ``NUMBA_PARALLEL_MIN_PAIRS``
+        pairs and the parallel one from there on; the last two force a kernel.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        ``u - i v`` (length/time) at each vortex; the velocity is ``conj`` of it.
+    """
+    z = _as_points(z, "z")
+    kind = _backend(backend, z.size * z.size)
+    if kind == "numpy":
+        return biot_savart_numpy(z, gammas, delta)
+    return biot_savart_numba(z, gammas, delta, parallel=kind == "parallel")

@@ -1,0 +1,302 @@
+"""Simulation of the cart: initial conditions, numerics, the run and the judicious offset.
+
+A run integrates the reduced state ``(x, y, theta, p1, p2, c, c')`` of
+:mod:`headway.models.cart` with the mass driven by a control law of :mod:`headway.control.laws`:
+
+* ``Proportional``: c'' = kp(t) (theta - theta_desired(t)) (the paper's law (3));
+* ``Prescribed``: c(t) = offset + amplitude sin(frequency t + phase), evaluated exactly;
+* ``NoControl``: c frozen at its initial value.
+
+Gain and setpoint steps are integration boundaries. ``c = "auto"`` (closed loop only) replaces
+the initial offset by the judicious value of :func:`judicious_offset`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..control.laws import NoControl, Prescribed, Proportional
+from ..models import cart as model
+from .integrate import integrate_segments, output_times
+from .result import Result
+
+__all__ = ["CartInitial", "CartNumerics", "simulate_cart", "judicious_offset", "JudiciousOffset"]
+
+
+@dataclass(frozen=True)
+class CartInitial:
+    """Initial conditions (lab frame; angles in rad, counter-clockwise from the lab x axis).
+
+    ``u`` is the forward speed of the cart's centre of mass and ``omega`` its heading rate;
+    ``c`` is the mass's lateral offset (a number, or ``"auto"`` for the judicious offset under
+    proportional control) and ``c_dot`` its rate.
+    """
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    u: float = 0.0
+    omega: float = 0.0
+    c: float | str = 0.0
+    c_dot: float = 0.0
+
+
+@dataclass(frozen=True)
+class CartNumerics:
+    """Numerical settings of a cart run.
+
+    Parameters
+    ----------
+    t_final : float
+        End time (T).
+    output_dt : float
+        Sampling interval of the output (T); the output holds every multiple of it up to
+        ``t_final`` and ``t_final`` itself.
+    rtol, atol : float
+        DOP853 tolerances. The defaults reproduce closed forms to about 1e-10.
+    c_limit : float
+        A run whose |c| exceeds this offset (L) is stopped with status ``"diverged"``.
+    chunk : float
+        Restart boundary every ``chunk`` time units for progress and divergence checks (T).
+    """
+
+    t_final: float = 3000.0
+    output_dt: float = 1.0
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    c_limit: float = 100.0
+    chunk: float = 50.0
+
+
+def _segment_rhs(p: model.CartParameters, control, t_start: float):
+    """The right-hand side valid on a segment starting at ``t_start``."""
+    deriv = model.state_derivative
+    if isinstance(control, Proportional):
+        kp = control.sign * control.kp(t_start)
+        th_d = control.heading(t_start)
+
+        def f(t, y):
+            return deriv(p, y, kp * (y[2] - th_d))
+
+    elif isinstance(control, Prescribed):
+
+        def f(t, y):
+            yy = (y[0], y[1], y[2], y[3], y[4], control.value(t), control.rate(t))
+            return deriv(p, yy, control.acceleration(t))
+
+    elif isinstance(control, NoControl):
+
+        def f(t, y):
+            return deriv(p, (y[0], y[1], y[2], y[3], y[4], y[5], 0.0), 0.0)
+
+    else:  # pragma: no cover - guarded by the scenario loader
+        raise TypeError(f"unsupported control law {control!r}")
+    return f
+
+
+def _initial_state(p, init: CartInitial, control, c0: float):
+    c_dot = init.c_dot
+    if isinstance(control, Prescribed):
+        c0, c_dot = control.value(0.0), control.rate(0.0)
+    elif isinstance(control, NoControl):
+        c_dot = 0.0
+    return model.state_from_velocities(p, init.x, init.y, init.theta, init.u, init.omega, c0, c_dot)
+
+
+def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=None):
+    y0 = _initial_state(p, init, control, c0)
+    events = control.breakpoints(0.0, float(t_out[-1]))
+    limit = num.c_limit
+
+    def check(t, y):
+        if abs(y[5]) > limit:
+            return f"|c| = {abs(y[5]):.4g} exceeded c_limit = {limit:g} at t = {t:.6g}"
+        return ""
+
+    return integrate_segments(
+        lambda t0: _segment_rhs(p, control, t0),
+        y0,
+        t_out,
+        events,
+        rtol=num.rtol,
+        atol=num.atol,
+        check=check,
+        progress=progress,
+        chunk=num.chunk,
+    )
+
+
+@dataclass(frozen=True)
+class JudiciousOffset:
+    """Outcome of the judicious-offset search.
+
+    ``value`` is c(0); ``horizons`` and ``values`` the successive horizons T and roots found;
+    ``converged`` whether the last two roots agree within ``tol``.
+    """
+
+    value: float
+    horizons: tuple[float, ...]
+    values: tuple[float, ...]
+    converged: bool
+    tol: float
+
+
+def _c_dot_at(p, init, control, num, c0, T):
+    res = _integrate(p, init, control, num, c0, np.array([0.0, T]))
+    if res.status != "completed":
+        return math.nan
+    return float(res.y[-1, 6])
+
+
+def judicious_offset(
+    p: model.CartParameters,
+    init: CartInitial,
+    control: Proportional,
+    numerics: CartNumerics | None = None,
+    *,
+    tol: float = 1e-4,
+    horizon: float | None = None,
+    max_horizon: float = 1.0e5,
+) -> JudiciousOffset:
+    """The initial offset c(0) for which c and c' decay to zero under proportional control.
+
+    For most c(0) the heading converges but c' tends to a nonzero constant (the mass drifts off
+    for ever); one value makes c' -> 0. It is found as the root of c'(T; c(0)) for a long horizon
+    T, bracketed by a scan around the linearised estimate
+    :func:`headway.models.cart.judicious_offset_estimate`, refined with Brent's method, and
+    repeated with T doubled until two successive roots agree within ``tol`` (independent of the
+    run's own ``t_final``). The control schedules are used as given (their last values hold
+    beyond their last breakpoint).
+    """
+    if not isinstance(control, Proportional):
+        raise ValueError("the judicious offset is defined for the proportional law only")
+    num = numerics or CartNumerics()
+    num = replace(num, rtol=min(num.rtol, 1e-10), c_limit=max(num.c_limit, 1e3), chunk=0.0)
+    th_d = control.heading(0.0)
+    guess = model.judicious_offset_estimate(p, init.theta, th_d)
+    kp = abs(control.kp(0.0)) or 1.0
+    # the heading oscillation's period sets the first horizon: settling takes many periods
+    omega_n = math.sqrt(abs(p.m * (p.a + p.b)) * kp / p.B) if p.m and (p.a + p.b) else 1.0
+    T = horizon or 40.0 * 2.0 * math.pi / max(omega_n, 1e-6)
+    scale = max(abs(guess), 0.1)
+
+    def f(c, T):
+        return _c_dot_at(p, init, control, num, c, T)
+
+    def bracket(centre, T):
+        """Expand symmetrically about ``centre`` until c'(T) changes sign between bounded runs."""
+        f0 = f(centre, T)
+        w = 0.01 * scale
+        while w <= 2.0 * scale:
+            for other in (centre - w, centre + w):
+                f1 = f(other, T)
+                if np.isfinite(f0) and np.isfinite(f1) and f0 * f1 <= 0:
+                    return (min(centre, other), max(centre, other))
+            w *= 2.0
+        return None
+
+    horizons, values = [], []
+    while T <= max_horizon:
+        br = bracket(values[-1] if values else guess, T)
+        if br is None:
+            # not settled yet at this horizon (c'(T) still dominated by the oscillation)
+            T *= 2
+            continue
+        root = brentq(lambda c: f(c, T), *br, xtol=tol / 100, rtol=1e-12)
+        horizons.append(T)
+        values.append(root)
+        if len(values) >= 2 and abs(values[-1] - values[-2]) < tol:
+            return JudiciousOffset(root, tuple(horizons), tuple(values), True, tol)
+        T *= 2
+    if not values:
+        raise RuntimeError(
+            f"no judicious offset found near the estimate {guess:.4g}: c'(T) does not change "
+            f"sign among bounded runs for any horizon up to {max_horizon:g}"
+        )
+    return JudiciousOffset(values[-1], tuple(horizons), tuple(values), False, tol)
+
+
+def simulate_cart(
+    params: model.CartParameters,
+    initial: CartInitial,
+    control,
+    numerics: CartNumerics | None = None,
+    *,
+    progress: Callable[[float], None] | None = None,
+) -> Result:
+    """Simulate the cart and return a :class:`~headway.simulation.result.Result`.
+
+    Output variables (on ``t``): ``x``, ``y``, ``theta``, ``theta_desired``, ``kp``, ``u`` (forward
+    speed of the cart's centre of mass), ``omega`` (theta'), ``c``, ``c_dot``, ``p1``, ``p2``,
+    ``speed`` (speed of the cart's centre of mass, sqrt(u^2 + a^2 omega^2)), ``energy``,
+    ``constraint_residual``, ``lateral_momentum``. Attributes: ``status``, ``c0`` (the initial
+    offset used), every parameter and the numerics.
+    """
+    num = numerics or CartNumerics()
+    attrs = {"vehicle": "cart", **params.as_dict(), "law": control.name}
+    if initial.c == "auto":
+        if not isinstance(control, Proportional):
+            raise ValueError('initial.c = "auto" needs control.law = "proportional"')
+        found = judicious_offset(params, initial, control, num)
+        c0 = found.value
+        attrs.update(
+            c0_auto=1,
+            c0_converged=int(found.converged),
+            c0_horizons=list(found.horizons),
+            c0_values=list(found.values),
+            c0_tol=found.tol,
+        )
+    else:
+        c0 = float(initial.c)
+        attrs["c0_auto"] = 0
+    t_out = output_times(num.t_final, num.output_dt)
+    res = _integrate(params, initial, control, num, c0, t_out, progress)
+    series = _series(params, control, res.t, res.y)
+    if isinstance(control, Prescribed):
+        c0 = control.value(0.0)
+    attrs.update(c0=c0, **{f"initial_{k}": v for k, v in asdict(initial).items() if k != "c"})
+    attrs.update({k: v for k, v in asdict(num).items()})
+    attrs["n_rhs"] = res.n_rhs
+    if isinstance(control, Proportional):
+        attrs.update(kp_schedule=control.kp.to_pairs(), heading_schedule=control.heading.to_pairs(), kp_sign=control.sign)
+    elif isinstance(control, Prescribed):
+        attrs.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
+    return Result("cart", res.t, series, attrs, res.status, res.reason)
+
+
+def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
+    x, yy, th, p1, p2, c, cd = (y[:, i].copy() for i in range(7))
+    if isinstance(control, Prescribed):
+        c = np.array([control.value(s) for s in t])
+        cd = np.array([control.rate(s) for s in t])
+    elif isinstance(control, NoControl):
+        cd = np.zeros_like(cd)
+    omega, u = model.velocities(p, p1, p2, c, cd)
+    xd, yd = model.centre_of_mass_velocity(p, th, u, omega)
+    if isinstance(control, Proportional):
+        th_d = np.array([control.heading(s) for s in t])
+        kp = np.array([control.kp(s) for s in t])
+    else:
+        th_d = np.full_like(t, np.nan)
+        kp = np.full_like(t, np.nan)
+    return {
+        "x": x,
+        "y": yy,
+        "theta": th,
+        "theta_desired": th_d,
+        "kp": kp,
+        "u": u,
+        "omega": omega,
+        "c": c,
+        "c_dot": cd,
+        "p1": p1,
+        "p2": p2,
+        "speed": np.hypot(u, p.a * omega),
+        "energy": model.energy(p, u, omega, c, cd),
+        "constraint_residual": model.constraint_residual(p, th, xd, yd, omega),
+        "lateral_momentum": model.lateral_momentum(p, omega, cd),
+    }

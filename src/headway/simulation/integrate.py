@@ -1,0 +1,138 @@
+"""Adaptive integration segmented at scheduled events, with divergence detection.
+
+The integrator knows nothing about wheels or vortices: it advances ``y' = f(t, y)`` with the
+Dormand-Prince 8(5,3) method (Hairer's DOP853 through :class:`scipy.integrate.ode`), restarts at
+every event time (a setpoint or gain step is a discontinuity of the right-hand side, so it must
+be a boundary, never something the step-size control stumbles over), samples the solution at the
+requested output times, and stops cleanly when a user check reports divergence.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+from scipy.integrate import ode
+
+__all__ = ["Integration", "integrate_segments", "output_times"]
+
+
+def output_times(t_final: float, output_dt: float, t0: float = 0.0) -> np.ndarray:
+    """Every multiple of ``output_dt`` from ``t0`` up to ``t_final``, and ``t_final`` itself."""
+    n = int(math.floor((t_final - t0) / output_dt * (1 + 1e-12)))
+    t = t0 + output_dt * np.arange(n + 1)
+    if t[-1] < t_final - 1e-9 * max(1.0, abs(t_final)):
+        t = np.append(t, t_final)
+    else:
+        t[-1] = t_final if abs(t[-1] - t_final) <= 1e-9 * max(1.0, abs(t_final)) else t[-1]
+    return t
+
+
+@dataclass
+class Integration:
+    """Samples of one integration: ``y[i]`` is the state at ``t[i]``."""
+
+    t: np.ndarray
+    y: np.ndarray
+    status: str = "completed"
+    reason: str = ""
+    n_rhs: int = 0
+    segments: list[float] = field(default_factory=list)
+
+
+def integrate_segments(
+    rhs_for_segment: Callable[[float], Callable[[float, np.ndarray], Sequence[float]]],
+    y0: np.ndarray,
+    t_out: np.ndarray,
+    events: Sequence[float] = (),
+    *,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    check: Callable[[float, np.ndarray], str] | None = None,
+    progress: Callable[[float], None] | None = None,
+    max_steps: int = 10_000_000,
+    chunk: float | None = None,
+) -> Integration:
+    """Integrate from ``t_out[0]`` through all output times, restarting at each event.
+
+    Parameters
+    ----------
+    rhs_for_segment : callable
+        ``rhs_for_segment(t_start)`` returns the right-hand side ``f(t, y)`` valid on the segment
+        that starts at ``t_start`` (so piecewise-constant inputs are frozen per segment).
+    y0 : array
+        State at ``t_out[0]``.
+    t_out : array
+        Increasing output times; the first is the start time.
+    events : sequence of float
+        Times at which the right-hand side changes (integration restarts there).
+    rtol, atol : float
+        DOP853 tolerances.
+    check : callable, optional
+        ``check(t, y)`` returns a non-empty reason string when the run has diverged; it is called
+        at every output time and at every internal boundary.
+    progress : callable, optional
+        Called with the time reached after each output sample.
+    chunk : float, optional
+        Extra restart boundaries every ``chunk`` time units (bounds the work between progress
+        updates and divergence checks on long runs with sparse output).
+    """
+    t_out = np.asarray(t_out, dtype=float)
+    t0, t1 = float(t_out[0]), float(t_out[-1])
+    bounds = {t for t in events if t0 < t < t1}
+    if chunk:
+        bounds |= {float(t) for t in np.arange(t0 + chunk, t1, chunk)}
+    bounds = sorted(bounds)
+    edges = [t0, *bounds, t1]
+
+    ys = np.full((len(t_out), len(y0)), np.nan)
+    ys[0] = y0
+    y = np.array(y0, dtype=float)
+    n_rhs = 0
+    i_out = 1
+    status, reason = "completed", ""
+    if check is not None:
+        reason = check(t0, y)
+        if reason:
+            return Integration(t_out[:1], ys[:1], "diverged", reason, 0, bounds)
+
+    for a, b in zip(edges[:-1], edges[1:]):
+        f = rhs_for_segment(a)
+        counter = [0]
+
+        def g(t, yy, f=f, counter=counter):
+            counter[0] += 1
+            return f(t, yy)
+
+        solver = ode(g).set_integrator("dop853", rtol=rtol, atol=atol, nsteps=max_steps)
+        solver.set_initial_value(y, a)
+        targets = [t for t in t_out[i_out:] if t <= b + 1e-12 * max(1.0, abs(b))]
+        if not targets or targets[-1] < b:
+            targets.append(b)
+        for t in targets:
+            if t > solver.t:
+                with np.errstate(all="ignore"):
+                    y_new = solver.integrate(t)
+                if not solver.successful():
+                    status, reason = "diverged", f"integrator failed near t = {solver.t:.6g}"
+                    break
+                y = np.array(y_new, dtype=float)
+            if not np.all(np.isfinite(y)):
+                status, reason = "diverged", f"non-finite state at t = {t:.6g}"
+                break
+            if check is not None:
+                reason = check(t, y)
+                if reason:
+                    status = "diverged"
+            if i_out < len(t_out) and abs(t - t_out[i_out]) <= 1e-12 * max(1.0, abs(t)):
+                ys[i_out] = y
+                i_out += 1
+                if progress is not None:
+                    progress(t)
+            if status != "completed":
+                break
+        n_rhs += counter[0]
+        if status != "completed":
+            break
+    return Integration(t_out[:i_out], ys[:i_out], status, reason, n_rhs, bounds)

@@ -1,0 +1,126 @@
+"""Result of one simulation: parameters plus arrays, exportable and plottable.
+
+A :class:`Result` owns its time series (all sampled on the coordinate ``t``), any other arrays
+(for example the foil's wake on a ``vortex`` dimension), its status (``"completed"`` or
+``"diverged"`` with a reason), and the parameters and numerics that produced it (``attrs``).
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Result", "atomic_write"]
+
+
+def _attr_value(v: Any):
+    """Map a Python value onto a netCDF-friendly attribute value."""
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, (int, float, str, np.integer, np.floating)):
+        return v
+    if v is None:
+        return ""
+    if isinstance(v, complex):
+        return [v.real, v.imag]
+    return json.dumps(v)
+
+
+@dataclass
+class Result:
+    """One run's output.
+
+    Attributes
+    ----------
+    kind : str
+        ``"cart"`` or ``"foil"``.
+    t : ndarray
+        Output times (model time units), increasing.
+    series : dict of str -> ndarray
+        Variables sampled at ``t`` (same length as ``t``).
+    attrs : dict
+        Parameters, initial conditions and numerics used (scalars or JSON-able values).
+    status : str
+        ``"completed"`` or ``"diverged"``.
+    reason : str
+        Why a run diverged (empty when completed).
+    extra : dict of str -> (dims, ndarray)
+        Further variables with their dimension names (e.g. the final wake on ``vortex``).
+    """
+
+    kind: str
+    t: np.ndarray
+    series: dict[str, np.ndarray]
+    attrs: dict[str, Any] = field(default_factory=dict)
+    status: str = "completed"
+    reason: str = ""
+    extra: dict[str, tuple[tuple[str, ...], np.ndarray]] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "t":
+            return self.t
+        if name in self.series:
+            return self.series[name]
+        if name in self.extra:
+            return self.extra[name][1]
+        raise KeyError(name)
+
+    @property
+    def completed(self) -> bool:
+        return self.status == "completed"
+
+    def to_xarray(self):
+        """The run as an :class:`xarray.Dataset` (time series on ``t``, attributes flattened)."""
+        import xarray as xr
+
+        data_vars = {k: (("t",), np.asarray(v)) for k, v in self.series.items()}
+        for k, (dims, v) in self.extra.items():
+            data_vars[k] = (tuple(dims), np.asarray(v))
+        ds = xr.Dataset(data_vars, coords={"t": ("t", np.asarray(self.t))})
+        ds["t"].attrs["long_name"] = "time"
+        ds.attrs = {k: _attr_value(v) for k, v in self.attrs.items()}
+        ds.attrs.update(kind=self.kind, status=self.status, reason=self.reason)
+        return ds
+
+    def to_netcdf(self, path) -> Path:
+        """Write the dataset to ``path`` atomically (a temporary file renamed on success)."""
+        ds = self.to_xarray()
+        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+    def plot(self, ax=None, **kwargs):
+        """Plot the run: heading, speed and the internal degree of freedom against time."""
+        from ..plotting.timeseries import plot_result
+
+        return plot_result(self, ax=ax, **kwargs)
+
+    def final(self, name: str) -> float:
+        """The last finite sample of a time series."""
+        v = np.asarray(self.series[name], dtype=float)
+        ok = np.isfinite(v)
+        return float(v[ok][-1]) if ok.any() else math.nan
+
+
+def atomic_write(path, writer) -> Path:
+    """Call ``writer(tmp_path)`` and move the file to ``path`` only if it succeeds.
+
+    Nothing is left behind on failure: the temporary file lives in the target folder and is
+    removed if the writer raises.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return path
