@@ -1,2 +1,26 @@
-"""headway: single-input planar vehicles steered by proportional heading control."""
+"""headway: single-input planar vehicles steered by proportional heading control.
+
+The public API (everything else is reachable through the subpackages ``models``, ``control``,
+``simulation``, ``io`` and ``plotting``):
+
+- the cart: :class:`CartParameters`, :class:`CartInitial`, :class:`CartNumerics`,
+  :func:`simulate_cart`, :func:`judicious_offset`;
+- control: :class:`Proportional`, :class:`Prescribed`, :class:`NoControl`, :class:`Schedule`;
+- scenarios: :func:`load_scenario`, :func:`parse_scenario`, :func:`simulate`,
+  :class:`ScenarioError`;
+- results: :class:`Result` (``.to_xarray()``, ``.to_netcdf()``, ``.plot()``).
+"""
+from .control.laws import NoControl, Prescribed, Proportional
+from .control.schedules import Schedule
+from .io.scenario import ScenarioError, load_scenario, parse_scenario, simulate
+from .models.cart import CartParameters
+from .simulation.cart import CartInitial, CartNumerics, judicious_offset, simulate_cart
+from .simulation.result import Result
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "CartParameters", "CartInitial", "CartNumerics", "simulate_cart", "judicious_offset",
+    "Proportional", "Prescribed", "NoControl", "Schedule",
+    "load_scenario", "parse_scenario", "simulate", "ScenarioError", "Result",
+]

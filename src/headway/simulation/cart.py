@@ -24,7 +24,7 @@ from ..models import cart as model
 from .integrate import integrate_segments, output_times
 from .result import Result
 
-__all__ = ["CartInitial", "CartNumerics", "simulate_cart", "judicious_offset", "JudiciousOffset"]
+__all__ = ["CartInitial", "CartNumerics", "simulate_cart", "simulate_cart_unreduced", "judicious_offset", "JudiciousOffset"]
 
 
 @dataclass(frozen=True)
@@ -299,4 +299,69 @@ def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
         "energy": model.energy(p, u, omega, c, cd),
         "constraint_residual": model.constraint_residual(p, th, xd, yd, omega),
         "lateral_momentum": model.lateral_momentum(p, omega, cd),
+    }
+
+
+def simulate_cart_unreduced(
+    params: model.CartParameters,
+    initial: CartInitial,
+    control,
+    t_out,
+    *,
+    rtol: float = 1e-11,
+    atol: float = 1e-12,
+) -> dict[str, np.ndarray]:
+    """Integrate the unreduced Lagrange-d'Alembert equations (a second, independent route).
+
+    State ``(x, y, theta, x', y', theta', c, c')`` with the accelerations and the multiplier from
+    :func:`headway.models.cart_symbolic.unreduced_accelerations` (the constraint enters only
+    through its time derivative, so its residual measures drift). Meant for verification: it is
+    slower than :func:`simulate_cart` and has no divergence handling. Returns the arrays ``t``,
+    ``x``, ``y``, ``theta``, ``u``, ``omega``, ``c``, ``c_dot`` and
+    ``constraint_residual``.
+    """
+    from ..models.cart_symbolic import numeric
+
+    acc = numeric("unreduced")
+    p = params
+    par = (p.a, p.b, p.M, p.J, p.m)
+    if initial.c == "auto":
+        raise ValueError('initial.c = "auto" is not supported here; give the number')
+    c0, cd0 = float(initial.c), initial.c_dot
+    if isinstance(control, Prescribed):
+        c0, cd0 = control.value(0.0), control.rate(0.0)
+    th0 = initial.theta
+    xd0, yd0 = model.centre_of_mass_velocity(p, th0, initial.u, initial.omega)
+    y0 = np.array([initial.x, initial.y, th0, xd0, yd0, initial.omega, c0, cd0], dtype=float)
+
+    def rhs_for(t0):
+        def f(t, s):
+            x, y, th, xd, yd, thd, c, cd = s
+            if isinstance(control, Prescribed):
+                c, cd, cdd = control.value(t), control.rate(t), control.acceleration(t)
+            elif isinstance(control, Proportional):
+                cdd = control.sign * control.kp(t0) * (th - control.heading(t0))
+            else:
+                cd, cdd = 0.0, 0.0
+            xdd, ydd, thdd, _ = acc(th, xd, yd, thd, c, cd, cdd, *par)
+            return (xd, yd, thd, xdd, ydd, thdd, cd, cdd)
+
+        return f
+
+    t_out = np.asarray(t_out, dtype=float)
+    res = integrate_segments(rhs_for, y0, t_out, control.breakpoints(0.0, float(t_out[-1])), rtol=rtol, atol=atol)
+    x, y, th, xd, yd, thd, c, cd = res.y.T
+    if isinstance(control, Prescribed):
+        c = np.array([control.value(s) for s in res.t])
+        cd = np.array([control.rate(s) for s in res.t])
+    return {
+        "t": res.t,
+        "x": x,
+        "y": y,
+        "theta": th,
+        "u": np.cos(th) * xd + np.sin(th) * yd,
+        "omega": thd,
+        "c": c,
+        "c_dot": cd,
+        "constraint_residual": model.constraint_residual(p, th, xd, yd, thd),
     }

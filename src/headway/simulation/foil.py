@@ -1,0 +1,395 @@
+"""Simulation of the shedding hydrofoil: fixed-step integration between shedding events.
+
+Each step of length ``dt`` runs from ``t_n = n dt``.  When ``n`` is a multiple
+of ``shedding_interval / dt`` a vortex is released first (Kutta condition with
+the impulse-preserving jump, :mod:`headway.models.foil.shedding`); then the
+smooth system is advanced with RK4 (or RK2), the body velocity from relation
+(star) at every stage; then the vortices that reached the body are removed.
+Events and schedule breakpoints are boundaries of integration, never hidden
+inside the right-hand side.
+
+Controller (camber rate ``ds/dt``, length/time):
+
+* ``"proportional"``: ``sign * kp(t) * (theta - theta_d(t))``, set to 0 at the
+  saturation ``|s| = camber_max`` when it points outward;
+* ``"prescribed"``: ``s(t) = offset + amplitude sin(frequency t + phase)``;
+* ``"none"``: frozen shape.
+
+Output variables (sampled every ``output_dt``, names are a public contract),
+each at the sampling time just before any release at that time:
+
+``x, y``  centroid, lab frame; ``theta``, ``theta_desired`` (rad); ``kp``;
+``camber``, ``camber_rate``; ``u, v`` velocity of the body origin ``Z = 0``
+in body axes and ``omega``; ``speed`` centroid speed; ``origin_x, origin_y``
+lab position of ``Z = 0``; ``n_vortices``, ``n_removed``; ``circulation_total``
+(circulation around a circle enclosing body and wake, from the complex
+potential: 0 by Kelvin); ``bound_circulation`` (``-sum Gamma`` of the images);
+``impulse_x, impulse_y, angular_impulse`` (total, lab frame, angular about the
+lab origin, recomputed from the far-field dipole and from Saffman/Kirchhoff
+integrals, independently of the velocity solve); ``kutta_residual``
+(:func:`~headway.models.foil.shedding.kutta_residual` just after the latest
+release, NaN before the first); ``energy`` (kinetic energy of body and fluid
+when no vortex exists, NaN otherwise).
+
+Extra arrays: the final wake ``vortex_x, vortex_y, vortex_gamma, vortex_id`` on
+``vortex``; the wake history ``wake_x, wake_y, wake_gamma, wake_id`` on
+``(t_wake, vortex_slot)`` with ``t_wake`` every ``wake_output_dt``, slots in
+order of birth, NaN (id -1) padding; the release log ``shed_t, shed_gamma,
+shed_residual`` on ``event``; the removal log ``removed_t, removed_gamma,
+removed_id`` on ``removed``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..control.schedules import Schedule
+from ..models.foil import kernels
+from ..models.foil.dynamics import (
+    FoilModel,
+    FoilState,
+    body_velocity_of,
+    centroid_velocity,
+    independent_impulse,
+    kinetic_energy,
+    lab_vortex_positions,
+    rest_state,
+    state_derivative,
+)
+from ..models.foil.geometry import KELLY_K, circle_nodes
+from ..models.foil.potential import potential_derivative
+from ..models.foil.shedding import make_placement, remove_absorbed, shed
+from .result import Result
+
+__all__ = ["FoilNumerics", "DEFAULTS", "simulate_foil", "OUTPUT_VARIABLES"]
+
+OUTPUT_VARIABLES = (
+    "x", "y", "theta", "theta_desired", "kp", "camber", "camber_rate", "u", "v", "omega", "speed",
+    "origin_x", "origin_y", "n_vortices", "n_removed", "circulation_total", "bound_circulation",
+    "impulse_x", "impulse_y", "angular_impulse", "kutta_residual", "energy",
+)
+
+
+@dataclass(frozen=True)
+class FoilNumerics:
+    """Every default of :func:`simulate_foil`, in one place.
+
+    Lengths are in units of the circle radius ``r_c`` of the default foil;
+    times in the model's time unit; angles in rad, counter-clockwise.
+
+    Attributes
+    ----------
+    family, r_c, k, a, eps0, rho : foil (see :class:`~headway.models.foil.dynamics.FoilModel`)
+    theta, camber, u, v, omega : initial heading, camber and body-axes velocity of ``Z = 0``
+        (with the shape at rest just before ``t = 0``; zero velocity: start from rest)
+    law : ``"proportional"``, ``"prescribed"`` or ``"none"``
+    kp : gain (length/(time rad)); heading : desired heading theta_d (rad)
+    sign : +1 or -1, ``ds/dt = sign kp (theta - theta_d)``; +1 steers the default foil
+    camber_max : saturation ``|s| <= camber_max``
+    offset, amplitude, frequency, phase : prescribed camber ``offset + amplitude sin(frequency t + phase)``
+        (frequency in rad/time)
+    shedding : release vortices or not
+    shedding_interval : time between releases (None: ``dt``); a multiple of ``dt``
+    placement : rule name (``"mason"``, ``"radial"``, ``"convective"``, ``"g"``, ``"mg"``)
+    t_final, dt, output_dt : run length, step, output sampling (a multiple of ``dt``)
+    integrator : ``"rk4"`` or ``"rk2"`` (explicit midpoint)
+    removal_tol : vortices with ``|sigma| - 1 < removal_tol`` are removed
+    max_speed : the run stops as diverged when ``|u + i v|`` or the centroid speed exceeds this
+    max_vortices : ... or when the wake holds more vortices than this
+    wake_output_dt : sampling of the wake history (None: ``10 output_dt``)
+    body_momentum, h_int, nodes, shape_method, blob : model options (see ``FoilModel``)
+    """
+
+    family: str = "kelly"
+    r_c: float = 1.0
+    k: float = KELLY_K
+    a: float = 1.0
+    eps0: float = 0.1
+    rho: float = 1.0
+    theta: float = 0.0
+    camber: float = 0.0
+    u: float = 0.0
+    v: float = 0.0
+    omega: float = 0.0
+    law: str = "proportional"
+    kp: float = 12.0
+    heading: float = 0.3
+    sign: int = 1
+    camber_max: float = 0.3
+    offset: float = 0.0
+    amplitude: float = 0.0
+    frequency: float = 0.0
+    phase: float = 0.0
+    shedding: bool = True
+    shedding_interval: float | None = None
+    placement: str = "mason"
+    t_final: float = 6.0
+    dt: float = 0.005
+    output_dt: float = 0.05
+    integrator: str = "rk4"
+    removal_tol: float = 1e-5
+    max_speed: float = 100.0
+    max_vortices: int = 20000
+    wake_output_dt: float | None = None
+    body_momentum: str = "exact"
+    h_int: float = 0.0
+    nodes: int = 256
+    shape_method: str = "auto"
+    blob: float = 0.0
+
+
+#: The defaults.
+DEFAULTS = FoilNumerics()
+_D = DEFAULTS
+
+
+def _schedule(value, name) -> Schedule:
+    if isinstance(value, Schedule):
+        return value
+    if isinstance(value, (int, float)):
+        return Schedule.constant(float(value))
+    try:
+        return Schedule.from_pairs(value)
+    except Exception as exc:  # noqa: BLE001 - re-raised with the argument name
+        raise ValueError(f"{name} must be a number, a Schedule or [[t, value], ...], got {value!r}") from exc
+
+
+def _steps(value, dt, name) -> int:
+    n = value / dt
+    m = int(round(n))
+    if m < 1 or abs(n - m) > 1e-9 * max(1.0, n):
+        raise ValueError(f"{name} = {value!r} must be a positive multiple of dt = {dt!r}")
+    return m
+
+
+def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D.k, a: float = _D.a,
+                  eps0: float = _D.eps0, rho: float = _D.rho,
+                  theta: float = _D.theta, camber: float = _D.camber, u: float = _D.u, v: float = _D.v,
+                  omega: float = _D.omega,
+                  law: str = _D.law, kp=_D.kp, heading=_D.heading, sign: int = _D.sign,
+                  camber_max: float = _D.camber_max,
+                  offset: float = _D.offset, amplitude: float = _D.amplitude, frequency: float = _D.frequency,
+                  phase: float = _D.phase,
+                  shedding: bool = _D.shedding, shedding_interval: float | None = _D.shedding_interval,
+                  placement: str = _D.placement, placement_params: dict | None = None,
+                  t_final: float = _D.t_final, dt: float = _D.dt, output_dt: float = _D.output_dt,
+                  integrator: str = _D.integrator, removal_tol: float = _D.removal_tol,
+                  max_speed: float = _D.max_speed, max_vortices: int = _D.max_vortices,
+                  wake_output_dt: float | None = _D.wake_output_dt,
+                  body_momentum: str = _D.body_momentum, h_int: float = _D.h_int, nodes: int = _D.nodes,
+                  shape_method: str = _D.shape_method, blob: float = _D.blob,
+                  progress: Callable[[float, float], None] | None = None) -> Result:
+    """Simulate the free hydrofoil, shedding from its trailing edge, under a camber law.
+
+    All arguments are keywords; their meaning, units and defaults are those of
+    :class:`FoilNumerics`.  ``kp`` and ``heading`` are numbers or piecewise-
+    constant schedules (:class:`~headway.control.schedules.Schedule` or
+    ``[[t0, v0], [t1, v1], ...]``); a breakpoint inside a step splits the step.
+    ``placement_params`` are keyword parameters of the placement rule (e.g.
+    ``{"delta": 0.05}`` for ``"radial"``, ``{"seed": 1.2}`` for ``"mason"``).
+    ``progress(t_done, t_final)`` is called after every output sample.
+
+    Returns
+    -------
+    Result
+        ``kind="foil"``, the variables listed in the module docstring, the
+        parameters and numerics in ``attrs`` and ``status`` ``"completed"`` or
+        ``"diverged"`` (with ``reason``; the samples up to the failure are kept).
+    """
+    wall0 = time.perf_counter()
+    if law not in ("proportional", "prescribed", "none"):
+        raise ValueError(f"law must be 'proportional', 'prescribed' or 'none', got {law!r}")
+    if integrator not in ("rk4", "rk2"):
+        raise ValueError(f"integrator must be 'rk4' or 'rk2', got {integrator!r}")
+    if sign not in (1, -1):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    if not dt > 0 or not t_final > 0:
+        raise ValueError(f"dt and t_final must be > 0, got dt = {dt!r}, t_final = {t_final!r}")
+    if not camber_max > 0:
+        raise ValueError(f"camber_max must be > 0, got {camber_max!r}")
+    kp_s = _schedule(kp, "kp")
+    hd_s = _schedule(heading, "heading")
+    n_steps = _steps(t_final, dt, "t_final")
+    interval = dt if shedding_interval is None else float(shedding_interval)
+    m_shed = _steps(interval, dt, "shedding_interval")
+    q_out = _steps(output_dt, dt, "output_dt")
+    wake_dt = 10 * output_dt if wake_output_dt is None else wake_output_dt
+    q_wake = _steps(wake_dt, dt, "wake_output_dt")
+    rule = make_placement(placement, **(placement_params or {}))
+    model = FoilModel(family=family, r_c=r_c, k=k, a=a, eps0=eps0, rho=rho, body_momentum=body_momentum,
+                      h_int=h_int, nodes=nodes, shape_method=shape_method, blob=blob)
+
+    if law == "prescribed":
+        camber = offset + amplitude * math.sin(phase)
+
+    def control(t, th, s, t_seg):
+        """ds/dt; schedules are read at the start ``t_seg`` of the current piece."""
+        if law == "none":
+            return 0.0
+        if law == "prescribed":
+            return amplitude * frequency * math.cos(frequency * t + phase)
+        rate = sign * kp_s(t_seg) * (th - hd_s(t_seg))
+        if (s >= camber_max and rate > 0) or (s <= -camber_max and rate < 0):
+            return 0.0
+        return rate
+
+    state = rest_state(model, theta=theta, camber=camber, u=u, v=v, omega=omega)
+    breaks = sorted(set(kp_s.breakpoints(0.0, t_final) + hd_s.breakpoints(0.0, t_final)))
+
+    rec = {name: [] for name in OUTPUT_VARIABLES}
+    t_rec: list[float] = []
+    wake_t: list[float] = []
+    wake: list[tuple] = []
+    shed_log: list = []
+    removed_log: list = []
+    last_residual = math.nan
+    status, reason = "completed", ""
+
+    def record(st: FoilState, n: int):
+        t = n * dt
+        sdot = control(t, st.theta, st.camber, t)
+        U, Om = body_velocity_of(model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse,
+                                 st.angular_impulse, sdot)
+        d = model.data(st.camber)
+        rot = np.exp(1j * st.theta)
+        zc = st.x0 + rot * d.centroid
+        P, L = independent_impulse(model, st, U, Om, sdot)
+        if st.sigma.size:
+            R = 1.5 * float(np.max(np.abs(st.sigma)))
+            ring = R * circle_nodes(512)
+            dW = potential_derivative(d.shape, ring, U, Om, 0.0)
+            dW = dW + kernels.induced_dw(ring, st.sigma, st.gamma)
+            circ = float(np.real(2 * np.pi * np.mean(dW * 1j * ring)))  # Re oint W' dsigma
+            energy = math.nan
+        else:
+            circ = 0.0
+            energy = kinetic_energy(model, st.camber, U, Om, sdot)
+        vals = dict(
+            x=zc.real, y=zc.imag, theta=st.theta, theta_desired=hd_s(t) if law == "proportional" else math.nan,
+            kp=kp_s(t) if law == "proportional" else math.nan, camber=st.camber, camber_rate=sdot,
+            u=U.real, v=U.imag, omega=Om, speed=abs(centroid_velocity(model, st.camber, U, Om, sdot)),
+            origin_x=st.x0.real, origin_y=st.x0.imag, n_vortices=st.n_vortices, n_removed=st.n_removed,
+            circulation_total=circ, bound_circulation=-float(np.sum(st.gamma)), impulse_x=P.real,
+            impulse_y=P.imag, angular_impulse=L, kutta_residual=last_residual, energy=energy,
+        )
+        for key, val in vals.items():
+            rec[key].append(float(val))
+        t_rec.append(t)
+        return abs(U), vals["speed"]
+
+    def record_wake(st: FoilState, n: int):
+        wake_t.append(n * dt)
+        wake.append((lab_vortex_positions(model, st), st.gamma.copy(), st.ids.copy()))
+
+    def advance(st: FoilState, ta: float, tb: float) -> FoilState:
+        h = tb - ta
+        y = np.concatenate([[st.x0, st.theta, st.camber], st.sigma]).astype(complex)
+        args = (st.gamma, st.impulse, st.angular_impulse, lambda t, th, s: control(t, th, s, ta))
+        f = lambda t, yy: state_derivative(model, t, yy, *args)[0]  # noqa: E731
+        if integrator == "rk4":
+            k1 = f(ta, y)
+            k2 = f(ta + h / 2, y + h / 2 * k1)
+            k3 = f(ta + h / 2, y + h / 2 * k2)
+            k4 = f(tb, y + h * k3)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        else:
+            k1 = f(ta, y)
+            y = y + h * f(ta + h / 2, y + h / 2 * k1)
+        if not np.all(np.isfinite(y)):
+            raise FloatingPointError(f"non-finite state after the step to t = {tb:.6g}")
+        s_new = float(y[2].real)
+        if law == "prescribed":
+            s_new = offset + amplitude * math.sin(frequency * tb + phase)  # exact, no drift
+        elif law == "proportional":
+            s_new = min(max(s_new, -camber_max), camber_max)
+        return st.with_(t=tb, x0=complex(y[0]), theta=float(y[1].real), camber=s_new, sigma=y[3:].copy())
+
+    n = 0
+    try:
+        for n in range(n_steps):
+            t_n = n * dt
+            if n % q_out == 0:
+                speeds = record(state, n)
+                if progress is not None:
+                    progress(t_n, t_final)
+                if max(speeds) > max_speed:
+                    raise OverflowError(f"speed {max(speeds):.4g} exceeds max_speed = {max_speed}")
+            if n % q_wake == 0:
+                record_wake(state, n)
+            if shedding and n % m_shed == 0:
+                sdot = control(t_n, state.theta, state.camber, t_n)
+                state, ev = shed(model, state, sdot, rule, interval)
+                last_residual = ev.residual
+                shed_log.append((ev.t, ev.gamma, ev.residual))
+            t_next = (n + 1) * dt
+            cuts = [b for b in breaks if t_n + 1e-12 < b < t_next - 1e-12]
+            edges = [t_n] + cuts + [t_next]
+            for ta, tb in zip(edges, edges[1:]):
+                state = advance(state, ta, tb)
+            state = state.with_(t=t_next)
+            state, gone = remove_absorbed(state, removal_tol)
+            removed_log.extend(gone)
+            if state.n_vortices > max_vortices:
+                raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
+        n = n_steps
+        speeds = record(state, n)
+        if n % q_wake == 0:
+            record_wake(state, n)
+        if progress is not None:
+            progress(n * dt, t_final)
+        if max(speeds) > max_speed:
+            raise OverflowError(f"speed {max(speeds):.4g} exceeds max_speed = {max_speed}")
+    except (FloatingPointError, OverflowError, ValueError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        status, reason = "diverged", f"t = {n * dt:.6g}: {exc}"
+
+    # keep only complete records (a failure inside record() may leave a partial row)
+    n_ok = min(len(t_rec), *(len(vv) for vv in rec.values()))
+    series = {key: np.asarray(vv[:n_ok], dtype=float) for key, vv in rec.items()}
+    for key in ("n_vortices", "n_removed"):
+        series[key] = series[key].astype(int)
+
+    z_final = lab_vortex_positions(model, state)
+    width = max([w[0].size for w in wake] + [0])
+    wx = np.full((len(wake), width), np.nan)
+    wy = np.full((len(wake), width), np.nan)
+    wg = np.full((len(wake), width), np.nan)
+    wid = np.full((len(wake), width), -1, dtype=int)
+    for i, (z, g, ids) in enumerate(wake):
+        wx[i, : z.size], wy[i, : z.size], wg[i, : z.size], wid[i, : z.size] = z.real, z.imag, g, ids
+    shed_arr = np.array(shed_log, dtype=float).reshape(-1, 3)
+    rem = np.array([(r.t, r.gamma, r.id) for r in removed_log], dtype=float).reshape(-1, 3)
+    extra = {
+        "vortex_x": (("vortex",), z_final.real.copy()),
+        "vortex_y": (("vortex",), z_final.imag.copy()),
+        "vortex_gamma": (("vortex",), state.gamma.copy()),
+        "vortex_id": (("vortex",), state.ids.copy()),
+        "t_wake": (("t_wake",), np.asarray(wake_t, dtype=float)),
+        "wake_x": (("t_wake", "vortex_slot"), wx),
+        "wake_y": (("t_wake", "vortex_slot"), wy),
+        "wake_gamma": (("t_wake", "vortex_slot"), wg),
+        "wake_id": (("t_wake", "vortex_slot"), wid),
+        "shed_t": (("event",), shed_arr[:, 0].copy()),
+        "shed_gamma": (("event",), shed_arr[:, 1].copy()),
+        "shed_residual": (("event",), shed_arr[:, 2].copy()),
+        "removed_t": (("removed",), rem[:, 0].copy()),
+        "removed_gamma": (("removed",), rem[:, 1].copy()),
+        "removed_id": (("removed",), rem[:, 2].astype(int)),
+    }
+    params = asdict(DEFAULTS)
+    params.update(
+        family=family, r_c=r_c, k=k, a=a, eps0=eps0, rho=rho, theta=theta, camber=camber, u=u, v=v,
+        omega=omega, law=law, kp=kp_s.to_pairs(), heading=hd_s.to_pairs(), sign=sign, camber_max=camber_max,
+        offset=offset, amplitude=amplitude, frequency=frequency, phase=phase, shedding=bool(shedding),
+        shedding_interval=interval, placement=placement, placement_params=dict(placement_params or {}),
+        placement_rule=repr(rule), t_final=t_final, dt=dt, output_dt=output_dt, integrator=integrator,
+        removal_tol=removal_tol, max_speed=max_speed, max_vortices=max_vortices, wake_output_dt=wake_dt,
+        body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
+        n_shed=state.n_shed, wall_time_s=time.perf_counter() - wall0, status=status,
+    )
+    return Result(kind="foil", t=np.asarray(t_rec[:n_ok], dtype=float), series=series, attrs=params,
+                  status=status, reason=reason, extra=extra)
