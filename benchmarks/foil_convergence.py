@@ -27,7 +27,7 @@ PLACEMENTS = ("mason", "radial", "convective", "mg")
 INTERVALS = (0.02, 0.01, 0.005, 0.0025)
 
 
-def run(placement: str, interval: float, t_final: float, output_dt: float = 0.05) -> dict:
+def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1) -> dict:
     t0 = time.perf_counter()
     r = simulate_foil(family="kelly", r_c=1.0, kp=12.0, heading=0.3, camber_max=0.3, sign=1,
                       placement=placement, shedding_interval=interval, dt=interval, t_final=t_final,

@@ -2,6 +2,7 @@
 
     headway run SCENARIO.toml -o OUT.nc        simulate one scenario, write netCDF
     headway reproduce fig1 fig4 --out DIR      the paper's figures (``all`` for every one)
+    headway animate OUT.nc -o foil.gif         the foil and its wake over time (.gif or .mp4)
 
 Exit status: 0 on success, 1 when a run diverged (its output is still written), 2 for bad input.
 """
@@ -85,6 +86,39 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_animate(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import xarray as xr
+
+    from .plotting.foil import animate
+
+    try:
+        ds = xr.open_dataset(args.dataset, engine="h5netcdf")
+    except (OSError, ValueError) as exc:
+        raise _UsageError(f"cannot read {args.dataset}: {exc}") from None
+    with ds:
+        if "wake_x" not in ds:
+            raise _UsageError(f"{args.dataset} has no wake history (wake_x): animate needs a foil run")
+        n = ds.sizes["t_wake"]
+        bar = None
+        if _progress_enabled(args):
+            from tqdm import tqdm
+
+            bar = tqdm(total=n, desc="frames", file=sys.stderr, leave=False)
+        try:
+            animate(ds.load(), args.output, fps=args.fps, window=args.window,
+                    progress=(lambda i: bar.update(1)) if bar else None)
+        except ValueError as exc:
+            raise _UsageError(str(exc)) from None
+        finally:
+            if bar:
+                bar.close()
+    print(f"wrote {args.output} ({n} frames)")
+    return 0
+
+
 class _FigureProgress:
     """Progress over the runs of one figure (each run reports its own model time)."""
 
@@ -125,6 +159,14 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--out", default="figures", help="output folder (default: figures)")
     f.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
     f.set_defaults(func=_cmd_reproduce)
+
+    a = sub.add_parser("animate", help="animate a foil run (the wake history in its netCDF file)")
+    a.add_argument("dataset", help="netCDF file written by 'headway run' for a foil scenario")
+    a.add_argument("-o", "--output", required=True, help="output animation (.gif, or .mp4 with ffmpeg)")
+    a.add_argument("--fps", type=int, default=20)
+    a.add_argument("--window", type=float, default=None, help="follow the foil with a window this wide")
+    a.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
+    a.set_defaults(func=_cmd_animate)
     return p
 
 

@@ -132,4 +132,16 @@ def fig4(out_dir, progress: Callable | None = None, *, t_final: float = 4000.0,
     return FigureOutput("fig4", files, "\n".join(lines))
 
 
-FIGURES: dict[str, Callable[..., FigureOutput]] = {"fig1": fig1, "fig4": fig4}
+def _fig2(out_dir, progress=None, **kw):
+    from .foil import fig2
+
+    return fig2(out_dir, progress, **kw)
+
+
+def _fig5(out_dir, progress=None, **kw):
+    from .foil import fig5
+
+    return fig5(out_dir, progress, **kw)
+
+
+FIGURES: dict[str, Callable[..., FigureOutput]] = {"fig1": fig1, "fig2": _fig2, "fig4": fig4, "fig5": _fig5}

@@ -99,7 +99,8 @@ class FoilNumerics:
     t_final, dt, output_dt : run length, step, output sampling (a multiple of ``dt``)
     integrator : ``"rk4"`` or ``"rk2"`` (explicit midpoint)
     removal_tol : vortices with ``|sigma| - 1 < removal_tol`` are removed
-    max_speed : the run stops as diverged when ``|u + i v|`` or the centroid speed exceeds this
+    max_speed : the run stops as diverged when the centroid speed exceeds this at an output sample
+        (the body origin itself moves fast while the camber changes, so it is not used)
     max_vortices : ... or when the wake holds more vortices than this
     wake_output_dt : sampling of the wake history (None: ``10 output_dt``)
     body_momentum, h_int, nodes, shape_method, blob : model options (see ``FoilModel``)
@@ -280,7 +281,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         for key, val in vals.items():
             rec[key].append(float(val))
         t_rec.append(t)
-        return abs(U), vals["speed"]
+        return vals["speed"]
 
     def record_wake(st: FoilState, n: int):
         wake_t.append(n * dt)
@@ -314,11 +315,11 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         for n in range(n_steps):
             t_n = n * dt
             if n % q_out == 0:
-                speeds = record(state, n)
+                speed = record(state, n)
                 if progress is not None:
                     progress(t_n, t_final)
-                if max(speeds) > max_speed:
-                    raise OverflowError(f"speed {max(speeds):.4g} exceeds max_speed = {max_speed}")
+                if not speed <= max_speed:
+                    raise OverflowError(f"centroid speed {speed:.4g} exceeds max_speed = {max_speed}")
             if n % q_wake == 0:
                 record_wake(state, n)
             if shedding and n % m_shed == 0:
@@ -337,13 +338,13 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             if state.n_vortices > max_vortices:
                 raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
         n = n_steps
-        speeds = record(state, n)
+        speed = record(state, n)
         if n % q_wake == 0:
             record_wake(state, n)
         if progress is not None:
             progress(n * dt, t_final)
-        if max(speeds) > max_speed:
-            raise OverflowError(f"speed {max(speeds):.4g} exceeds max_speed = {max_speed}")
+        if not speed <= max_speed:
+            raise OverflowError(f"centroid speed {speed:.4g} exceeds max_speed = {max_speed}")
     except (FloatingPointError, OverflowError, ValueError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
         status, reason = "diverged", f"t = {n * dt:.6g}: {exc}"
 

@@ -37,6 +37,7 @@ from .geometry import KELLY_K, JoukowskiShape, circle_nodes, fixed_a_family, kel
 from .impulse import (
     boundary_impulse,
     dipole_impulse,
+    harmonic_extension,
     impulse_to_body,
     impulse_to_lab,
     inertia_matrix,
@@ -62,7 +63,7 @@ __all__ = [
     "centroid_velocity",
 ]
 
-FAMILIES = ("kelly", "fixed-a")
+FAMILIES = ("kelly", "fixed-a", "circle")
 
 
 @dataclass(frozen=True)
@@ -99,10 +100,13 @@ class FoilModel:
 
     Parameters
     ----------
-    family : {"kelly", "fixed-a"}
+    family : {"kelly", "fixed-a", "circle"}
         Area-preserving camber family (model notes sections 2.2, 2.3): the
         Kelly-lab family with ``r_c``, ``k`` fixed and camber ``s = Im zeta_c``,
-        or the fixed-``a`` family with camber ``s = kappa``.
+        or the fixed-``a`` family with camber ``s = kappa``.  ``"circle"`` is
+        the rigid circular cylinder of radius ``r_c`` (``a = 0``, no trailing
+        edge, no shedding, camber ignored): the limit that checks the
+        vortex-body coupling against the classical circle results.
     r_c : float
         Circle radius (``"kelly"``; length).
     k : float
@@ -161,6 +165,8 @@ class FoilModel:
         """The foil shape at camber ``s``."""
         if self.family == "kelly":
             return kelly_family(camber, r_c=self.r_c, k=self.k)
+        if self.family == "circle":
+            return JoukowskiShape(r_c=self.r_c, zeta_c=0j, a=0.0)
         return fixed_a_family(camber, a=self.a, eps0=self.eps0)
 
     def data(self, camber: float) -> ShapeData:
@@ -172,8 +178,11 @@ class FoilModel:
         shape = self.shape(key)
         n = self.nodes
         sT = shape.sigma_T
-        dw_rigid = rigid_potentials(shape, np.array([sT]), derivative=True)[:, 0]
-        dws = shape_potential(shape, np.array([sT]), derivative=True, method=self.potential_method, n=n)[0]
+        if self.family == "circle":  # no trailing edge
+            dw_rigid, dws = np.full(3, np.nan + 0j), np.nan + 0j
+        else:
+            dw_rigid = rigid_potentials(shape, np.array([sT]), derivative=True)[:, 0]
+            dws = shape_potential(shape, np.array([sT]), derivative=True, method=self.potential_method, n=n)[0]
         d = ShapeData(
             shape=shape,
             inertia=inertia_matrix(shape, rho=self.rho, n=n),
@@ -468,7 +477,10 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
     shape-change part of the chosen convention), plus the Kirchhoff boundary
     integral of the body-motion and shape potentials, plus Saffman's impulse of
     the vortices and of the sheet they induce on the body,
-    ``-(rho/2)[sum Gamma_k |Z_k|^2 + oint |Z|^2 gamma dl]``.
+    ``-(rho/2)[sum Gamma_k |Z_k|^2 + oint |Z|^2 gamma dl]`` (the sheet integral by
+    quadrature, or, for vortices within about ``36/1024`` of the body in
+    ``log|sigma|``, as ``-Gamma_k`` times the Fourier-series harmonic extension
+    of ``|Z|^2``, which is what the quadrature converges to).
 
     Returns
     -------
@@ -500,10 +512,19 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
                 shape, np.real(shape_potential(shape, nodes, n=n)), rho=rho)[2]
     L_vort = 0.0
     if s.size:
+        L_vort = -0.5 * rho * (g @ np.abs(shape.map(s)) ** 2)
+        # The trapezoid rule on nb nodes resolves the sheet of a vortex at |sigma| to |sigma|^-nb:
+        # far vortices by quadrature, vortices hugging the body by the Fourier series of |Z|^2
+        # (the sheet integral of a vortex is -Gamma times the harmonic extension of |Z|^2).
         nb = 1024
-        nodes_b = circle_nodes(nb)
-        Zb = shape.map(nodes_b)
-        dWv = kernels.induced_dw(nodes_b, s, g)
-        gamma_dl = np.real(1j * nodes_b * dWv)  # tangential slip of the vortex flow, per d phi
-        L_vort = -0.5 * rho * (g @ np.abs(shape.map(s)) ** 2 + 2 * np.pi * np.mean(np.abs(Zb) ** 2 * gamma_dl))
+        far = np.log(np.abs(s)) * nb > 36.0
+        if far.any():
+            nodes_b = circle_nodes(nb)
+            Zb = shape.map(nodes_b)
+            dWv = kernels.induced_dw(nodes_b, s[far], g[far])
+            gamma_dl = np.real(1j * nodes_b * dWv)  # tangential slip of the vortex flow, per d phi
+            L_vort += -0.5 * rho * 2 * np.pi * np.mean(np.abs(Zb) ** 2 * gamma_dl)
+        if (~far).any():
+            H = harmonic_extension(shape, s[~far], method="series", n=n)
+            L_vort += 0.5 * rho * (g[~far] @ H)
     return impulse_to_lab(P_body, float(L_body + L_fluid + L_vort), state.x0, state.theta)

@@ -1,0 +1,223 @@
+"""Drawing the hydrofoil and its wake: snapshots, the paper's Figs. 2 and 5, and animations.
+
+Vortices are drawn as dots coloured by sign (red: counter-clockwise, Gamma > 0; blue: clockwise)
+with area proportional to |Gamma|.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["foil_outline", "draw_foil", "draw_wake", "plot_snapshot", "fig2", "fig5", "animate"]
+
+
+def _shape(attrs: dict, camber: float):
+    from ..models.foil.geometry import fixed_a_family, kelly_family
+
+    if attrs.get("family", "kelly") == "fixed-a":
+        return fixed_a_family(camber, a=float(attrs.get("a", 1.0)), eps0=float(attrs.get("eps0", 0.1)))
+    return kelly_family(camber, r_c=float(attrs.get("r_c", 1.0)), k=float(attrs["k"]))
+
+
+def foil_outline(attrs: dict, camber: float, origin: complex, theta: float, n: int = 200) -> np.ndarray:
+    """Lab-frame outline ``z = origin + exp(i theta) Z`` of the foil for a camber value."""
+    Z = _shape(attrs, camber).boundary(n, closed=True)
+    return origin + np.exp(1j * theta) * Z
+
+
+def draw_foil(ax, attrs: dict, camber: float, origin: complex, theta: float, *, color="k", alpha=1.0):
+    """Fill the foil outline into ``ax``."""
+    z = foil_outline(attrs, camber, origin, theta)
+    return ax.fill(z.real, z.imag, color=color, alpha=alpha, lw=0.5, zorder=3)[0]
+
+
+def draw_wake(ax, x, y, gamma, *, scale: float | None = None):
+    """Scatter the point vortices: colour by sign, area by strength."""
+    ok = np.isfinite(x) & np.isfinite(gamma)
+    x, y, g = np.asarray(x)[ok], np.asarray(y)[ok], np.asarray(gamma)[ok]
+    if scale is None:
+        scale = np.max(np.abs(g)) if g.size else 1.0
+    sizes = 2.0 + 40.0 * np.abs(g) / (scale or 1.0)
+    colors = np.where(g > 0, "tab:red", "tab:blue")
+    return ax.scatter(x, y, s=sizes, c=colors, lw=0, alpha=0.8, zorder=2)
+
+
+def _series_at(ds, name, t):
+    return float(ds[name].sel(t=t, method="nearest"))
+
+
+def plot_snapshot(ds, ax=None, *, time: float | None = None, window: float | None = None):
+    """The foil and its wake at one time of a run (an xarray dataset of a foil result).
+
+    ``time`` defaults to the final time, where the exact final wake (``vortex_*``) is used;
+    other times use the stored wake history (``wake_*`` on ``t_wake``).
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    attrs = dict(ds.attrs)
+    if time is None:
+        t = float(ds["t"][-1])
+        wx, wy, wg = ds["vortex_x"].values, ds["vortex_y"].values, ds["vortex_gamma"].values
+    else:
+        i = int(np.argmin(np.abs(ds["t_wake"].values - time)))
+        t = float(ds["t_wake"][i])
+        wx, wy, wg = (ds[n].values[i] for n in ("wake_x", "wake_y", "wake_gamma"))
+    origin = _series_at(ds, "origin_x", t) + 1j * _series_at(ds, "origin_y", t)
+    draw_wake(ax, wx, wy, wg)
+    draw_foil(ax, attrs, _series_at(ds, "camber", t), origin, _series_at(ds, "theta", t))
+    ax.set_aspect("equal")
+    if window:
+        ax.set_xlim(origin.real - window, origin.real + 0.4 * window)
+    ax.set_title(f"t = {t:g}", fontsize=9)
+    return ax
+
+
+def _save(fig, out_dir: Path, name: str):
+    from .figures import _save as save
+
+    return save(fig, out_dir, name)
+
+
+def _fig2_kwargs(**over):
+    from .. import scenarios
+    from ..io.scenario import load_scenario
+
+    sc = load_scenario(scenarios.path("foil-fig2"))
+    kw = dict(sc.vehicle)
+    kw.update(over)
+    return kw
+
+
+def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
+         gains: tuple[float, float] = (12.0, 4.0)):
+    """Fig. 2: the foil with its wake, heading against time, speed against time for two gains."""
+    import matplotlib.pyplot as plt
+
+    from ..simulation.foil import simulate_foil
+    from .figures import FigureOutput
+
+    cb = (lambda t, T: progress(t)) if progress else None
+    runs = [simulate_foil(**_fig2_kwargs(kp=kp, t_final=t_final), progress=cb) for kp in gains]
+    fig = plt.figure(figsize=(12, 6.5), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
+    ax_w = fig.add_subplot(gs[:, 0])
+    plot_snapshot(runs[0].to_xarray(), ax_w)
+    ax_w.set_title(f"$k_p$ = {gains[0]:g}, t = {runs[0].t[-1]:g}: foil and wake "
+                   "(red counter-clockwise, blue clockwise)", fontsize=9)
+    ax_h = fig.add_subplot(gs[0, 1])
+    ax_s = fig.add_subplot(gs[1, 1], sharex=ax_h)
+    lines = []
+    for kp, r in zip(gains, runs):
+        ax_h.plot(r.t, r["theta"], lw=1, label=f"$k_p$ = {kp:g}")
+        ax_s.plot(r.t, r["speed"], lw=1, label=f"$k_p$ = {kp:g}")
+        tail = r.t >= 0.75 * r.t[-1]
+        lines.append(f"fig2: kp = {kp:g}: {r.status}, mean speed over the last quarter "
+                     f"{np.mean(r['speed'][tail]):.4f}, mean heading {np.mean(r['theta'][tail]):.4f} "
+                     f"(desired {r['theta_desired'][-1]:g}), vortices {int(r['n_vortices'][-1])}, "
+                     f"removed {int(r['n_removed'][-1])}")
+    ax_h.axhline(runs[0]["theta_desired"][-1], color="k", ls="--", lw=0.8)
+    ax_h.set_ylabel("heading θ (rad)")
+    ax_h.legend(fontsize=8)
+    ax_s.set_ylabel("centroid speed")
+    ax_s.set_xlabel("time")
+    ax_s.legend(fontsize=8)
+    files = _save(fig, Path(out_dir), "fig2")
+    plt.close(fig)
+    return FigureOutput("fig2", files, "\n".join(lines))
+
+
+def fig5(out_dir, progress: Callable | None = None, *, t_step: float = 8.0, t_final: float = 20.0,
+         gains_after: tuple[float, float] = (1.0, 4.0), kp0: float = 12.0):
+    """Fig. 5: deceleration without turning after the gain steps from 12 to 1 and from 12 to 4."""
+    import matplotlib.pyplot as plt
+
+    from ..simulation.foil import simulate_foil
+    from .figures import FigureOutput
+
+    cb = (lambda t, T: progress(t)) if progress else None
+    runs = []
+    for kp1 in gains_after:
+        kw = _fig2_kwargs(kp=[[0.0, kp0], [t_step, kp1]], t_final=t_final, wake_output_dt=0.25)
+        runs.append(simulate_foil(**kw, progress=cb))
+    fig = plt.figure(figsize=(12, 7), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2)
+    ds = runs[0].to_xarray()
+    ax_b = fig.add_subplot(gs[0, 0])
+    plot_snapshot(ds, ax_b, time=t_step, window=10.0)
+    ax_b.set_title(f"$k_p$ = {kp0:g}, just before the step (t = {t_step:g}): pumping gait", fontsize=9)
+    ax_a = fig.add_subplot(gs[1, 0])
+    plot_snapshot(ds, ax_a, window=10.0)
+    ax_a.set_title(f"after the step to $k_p$ = {gains_after[0]:g} (t = {runs[0].t[-1]:g}): cruising gait", fontsize=9)
+    lines = []
+    for row, (kp1, r) in enumerate(zip(gains_after, runs)):
+        ax = fig.add_subplot(gs[row, 1])
+        ax.plot(r.t, r["u"], lw=1, label="longitudinal velocity u (body origin)")
+        ax.plot(r.t, r["speed"], lw=1, alpha=0.7, label="centroid speed")
+        ax.axvline(t_step, color="k", ls=":", lw=0.8)
+        ax.set_title(f"$k_p$: {kp0:g} → {kp1:g} at t = {t_step:g}", fontsize=9)
+        ax.set_xlabel("time")
+        ax.legend(fontsize=8)
+        before = (r.t > t_step - 2) & (r.t <= t_step)
+        tail = r.t >= r.t[-1] - 2
+        lines.append(f"fig5: kp {kp0:g} -> {kp1:g}: {r.status}, mean speed before the step "
+                     f"{np.mean(r['speed'][before]):.4f}, over the last 2 time units {np.mean(r['speed'][tail]):.4f}")
+    files = _save(fig, Path(out_dir), "fig5")
+    plt.close(fig)
+    return FigureOutput("fig5", files, "\n".join(lines))
+
+
+def animate(ds, path, *, fps: int = 20, window: float | None = None, progress: Callable | None = None):
+    """Render the foil and wake over time from the stored wake history to ``.gif`` or ``.mp4``.
+
+    GIF uses Pillow (always available with matplotlib); MP4 needs an ``ffmpeg`` executable.
+    The file is written atomically.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    from ..simulation.result import atomic_write
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"output must end in .gif or .mp4, got {path.name!r}")
+    if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise ValueError("writing .mp4 needs ffmpeg on the PATH; write a .gif instead")
+    if "wake_x" not in ds:
+        raise ValueError("the dataset has no wake history (wake_x): is it a foil run?")
+    attrs = dict(ds.attrs)
+    tw = ds["t_wake"].values
+    wx, wy, wg = ds["wake_x"].values, ds["wake_y"].values, ds["wake_gamma"].values
+    ox, oy = ds["origin_x"].values, ds["origin_y"].values
+    gmax = np.nanmax(np.abs(wg)) if np.isfinite(wg).any() else 1.0
+    allx = np.concatenate([ox, wx[np.isfinite(wx)]])
+    ally = np.concatenate([oy, wy[np.isfinite(wy)]])
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+
+    def frame(i):
+        ax.clear()
+        t = tw[i]
+        origin = _series_at(ds, "origin_x", t) + 1j * _series_at(ds, "origin_y", t)
+        draw_wake(ax, wx[i], wy[i], wg[i], scale=gmax)
+        draw_foil(ax, attrs, _series_at(ds, "camber", t), origin, _series_at(ds, "theta", t))
+        ax.set_aspect("equal")
+        if window:
+            ax.set_xlim(origin.real - window, origin.real + 0.4 * window)
+            ax.set_ylim(origin.imag - 0.35 * window, origin.imag + 0.35 * window)
+        else:
+            ax.set_xlim(allx.min() - 2, allx.max() + 3)
+            ax.set_ylim(ally.min() - 2, ally.max() + 2)
+        ax.set_title(f"t = {t:.2f}", fontsize=9)
+        if progress:
+            progress(i + 1)
+        return []
+
+    anim = animation.FuncAnimation(fig, frame, frames=len(tw), blit=False)
+    writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
+    atomic_write(path, lambda tmp: anim.save(tmp, writer=writer))
+    plt.close(fig)
+    return path
