@@ -9,6 +9,8 @@ Richardson estimates from the three finest intervals and, with ``--json``,
 writes the raw numbers.
 
     python benchmarks/foil_convergence.py --t-final 6 --json foil_convergence.json
+    python benchmarks/foil_convergence.py --intervals 0.00125 --placements mason mg --json fine.json
+    python benchmarks/foil_convergence.py --merge foil_convergence.json fine.json
 
 Run it with ``NUMBA_NUM_THREADS=1`` when several copies share the cores.
 """
@@ -42,11 +44,15 @@ def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1)
                 n_vortices=int(r["n_vortices"][-1]))
 
 
-def richardson(h_values, f_values):
-    """Order and limit from three values at h, h/2, h/4 (NaN when not monotone)."""
+def richardson(f_values):
+    """Observed order and limit from the three finest of values at h, h/2, h/4.
+
+    Returns NaN for both when the differences do not shrink monotonically
+    (``0 < d2/d1 < 1`` fails): the sequence is then not in its asymptotic range.
+    """
     f1, f2, f3 = f_values[-3:]
     d1, d2 = f1 - f2, f2 - f3
-    if d2 == 0 or d1 / d2 <= 0:
+    if d1 == 0 or not 0 < d2 / d1 < 1:
         return math.nan, math.nan
     p = math.log(d1 / d2) / math.log(2.0)
     return p, f3 + (f3 - f2) / (2.0**p - 1.0)
@@ -70,15 +76,18 @@ def table(results: list[dict]) -> str:
                          f"{r['wall_s']:.1f} |")
         ok = [r for r in rows if r["status"] == "completed"]
         if len(ok) >= 3:
-            p, lim = richardson([r["interval"] for r in ok], [r["final_speed"] for r in ok])
-            pm, limm = richardson([r["interval"] for r in ok], [r["mean_speed"] for r in ok])
-            summary.append(f"| {pl} | {p:.2f} | {lim:.4f} | "
-                           f"{abs(ok[-1]['final_speed'] - lim) / abs(lim) * 100 if lim == lim else math.nan:.1f} % | "
+            fin = [r["final_speed"] for r in ok]
+            mean = [r["mean_speed"] for r in ok]
+            p, lim = richardson(fin)
+            pm, limm = richardson(mean)
+            spread = (max(fin[-3:]) - min(fin[-3:])) / fin[-1] * 100
+            summary.append(f"| {pl} | {ok[-1]['interval']:g} | {p:.2f} | {lim:.4f} | {spread:.2f} % | "
                            f"{pm:.2f} | {limm:.4f} |")
     out = "\n".join(lines)
     if summary:
-        out += ("\n\n| placement | order (final speed) | Richardson limit | finest vs limit | "
-                "order (mean speed) | limit (mean speed) |\n|---|---|---|---|---|---|\n" + "\n".join(summary))
+        out += ("\n\n| placement | finest interval | order (final speed) | Richardson limit | "
+                "spread of the 3 finest final speeds | order (mean speed) | limit (mean speed) |\n"
+                "|---|---|---|---|---|---|---|\n" + "\n".join(summary))
     return out
 
 
@@ -88,7 +97,16 @@ def main(argv=None):
     ap.add_argument("--placements", nargs="+", default=list(PLACEMENTS))
     ap.add_argument("--intervals", nargs="+", type=float, default=list(INTERVALS))
     ap.add_argument("--json", default=None, help="write the raw results here")
+    ap.add_argument("--merge", nargs="+", default=None,
+                    help="do not run: print the table of these JSON result files together")
     args = ap.parse_args(argv)
+    if args.merge:
+        results = []
+        for name in args.merge:
+            with open(name) as fh:
+                results.extend(json.load(fh))
+        print(table(results))
+        return
     results = []
     for pl in args.placements:
         for h in args.intervals:

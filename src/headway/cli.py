@@ -3,6 +3,8 @@
     headway run SCENARIO.toml -o OUT.nc        simulate one scenario, write netCDF
     headway reproduce fig1 fig4 --out DIR      the paper's figures (``all`` for every one)
     headway animate OUT.nc -o foil.gif         the foil and its wake over time (.gif or .mp4)
+    headway sweep SWEEP.toml -o OUT.nc         a parameter sweep on Dask (.nc or .zarr; resumable)
+    headway plot OUT.nc                        the map that fits a sweep's axes
 
 Exit status: 0 on success, 1 when a run diverged (its output is still written), 2 for bad input.
 """
@@ -119,6 +121,40 @@ def _cmd_animate(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .analysis.sweep import load_sweep, run_sweep
+
+    spec = load_sweep(args.sweep)
+    rep = run_sweep(spec, args.output, scheduler=args.scheduler, n_workers=args.workers,
+                    chunk_size=args.chunk_size, progress=_progress_enabled(args))
+    print(f"{rep.output}: {rep.n_points} points ({rep.n_computed} computed, {rep.n_already_done} already done), "
+          f"{rep.n_diverged} diverged, {rep.n_failed} failed")
+    for e in rep.errors[:5]:
+        print(f"  failed: {e}")
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import xarray as xr
+
+    from .plotting.maps import plot_sweep
+
+    path = Path(args.dataset)
+    try:
+        ds = xr.open_zarr(path, consolidated=False) if path.suffix == ".zarr" else xr.open_dataset(path, engine="h5netcdf")
+    except (OSError, ValueError, FileNotFoundError) as exc:
+        raise _UsageError(f"cannot read {path}: {exc}") from None
+    out = Path(args.output) if args.output else path.with_suffix(".png")
+    with ds:
+        _, summary = plot_sweep(ds.load(), out)
+    print(summary)
+    print(f"wrote {out}")
+    return 0
+
+
 class _FigureProgress:
     """Progress over the runs of one figure (each run reports its own model time)."""
 
@@ -167,6 +203,20 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument("--window", type=float, default=None, help="follow the foil with a window this wide")
     a.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
     a.set_defaults(func=_cmd_animate)
+
+    s = sub.add_parser("sweep", help="run a parameter sweep (Dask) into one labelled dataset")
+    s.add_argument("sweep", help="sweep TOML file")
+    s.add_argument("-o", "--output", required=True, help="output dataset (.nc or .zarr); re-run to resume")
+    s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a local cluster)")
+    s.add_argument("--workers", type=int, default=None, help="workers of the local cluster (default: all cores)")
+    s.add_argument("--chunk-size", type=int, default=None, help="points per task")
+    s.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
+    s.set_defaults(func=_cmd_sweep)
+
+    pl = sub.add_parser("plot", help="draw the map of a sweep dataset")
+    pl.add_argument("dataset", help="a dataset written by 'headway sweep'")
+    pl.add_argument("-o", "--output", default=None, help="image file (default: the dataset name with .png)")
+    pl.set_defaults(func=_cmd_plot)
     return p
 
 

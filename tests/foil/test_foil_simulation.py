@@ -138,14 +138,15 @@ def test_progress_callback_and_validation():
 
 
 def test_removed_vortices_are_counted_and_logged():
-    """A coarse radial-offset start sweeps nascent vortices into the body: they are removed and logged."""
-    r = simulate_foil(t_final=2.0, dt=0.02, output_dt=0.1, placement="radial")
+    """A coarse radial-offset run sweeps a young vortex into the body (near t = 2.06): removed and logged."""
+    r = simulate_foil(t_final=2.2, dt=0.02, output_dt=0.1, placement="radial")
     n_rem = r["n_removed"][-1]
-    assert n_rem == r["removed_t"].size
-    assert r["n_vortices"][-1] + n_rem == 100
-    if n_rem:
-        assert np.all(np.diff(r["removed_t"]) >= 0) and np.all(np.isfinite(r["removed_gamma"]))
+    assert n_rem >= 1 and n_rem == r["removed_t"].size == r["removed_gamma"].size
+    assert r["n_vortices"][-1] + n_rem == 110
+    assert np.all((r["removed_t"] > 2.0) & (r["removed_t"] <= 2.2)) and np.all(r["removed_gamma"] != 0)
+    assert not np.isin(r["removed_id"], r["vortex_id"]).any()
     assert np.max(np.abs(r["impulse_x"])) < 1e-10  # removal keeps the total impulse
+    assert np.max(np.abs(r["angular_impulse"])) < 1e-10
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ requested output times, and stops cleanly when a user check reports divergence.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -112,7 +113,9 @@ def integrate_segments(
             targets.append(b)
         for t in targets:
             if t > solver.t:
-                with np.errstate(all="ignore"):
+                # failures are reported through solver.successful(); silence scipy's warning
+                with np.errstate(all="ignore"), warnings.catch_warnings():
+                    warnings.simplefilter("ignore", UserWarning)
                     y_new = solver.integrate(t)
                 if not solver.successful():
                     status, reason = "diverged", f"integrator failed near t = {solver.t:.6g}"

@@ -94,10 +94,13 @@ TILE = 256
 NUMBA_MIN_PAIRS = 1
 
 #: ``backend="auto"`` / ``"numba"`` switch from the serial to the parallel
-#: (``prange``) kernel at this many pairs.  Measured on 2 cores: the two break
-#: even near 256 x 256 pairs and the parallel one is clearly faster from about
-#: 512 x 512 on, when the cores are otherwise idle.
-NUMBA_PARALLEL_MIN_PAIRS = 100_000
+#: (``prange``) kernel at this many pairs.  Measured on 2 cores with idle cores,
+#: the two break even near 256 x 256 pairs; but with a core busy elsewhere a
+#: parallel call can stall for a scheduler slice (~14 ms, seen in a foil run
+#: where it made the parallel sum 40x slower than the serial one at N = 600).
+#: The switch is therefore set where the serial sum itself takes a few ms
+#: (2000 x 2000 pairs), so a stall costs at most about its own length.
+NUMBA_PARALLEL_MIN_PAIRS = 4_000_000
 
 _INV_2PI = 1.0 / (2.0 * math.pi)
 _NUMPY_BLOCK = 1 << 18  # pair-matrix entries per block of the numpy twins

@@ -1,0 +1,1 @@
+"""Analysis on top of single runs: metrics, parameter sweeps and maps."""
