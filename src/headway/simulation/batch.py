@@ -140,31 +140,45 @@ def _c_value(t, y5, law, off, amp, frq, ph):  # pragma: no cover - compiled
 
 
 @njit(fastmath=False, error_model="numpy", cache=True)
-def _dense_coefficients(t_old, h, y_old, y_new, K, Fd, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq,
+def _stage_input(s, h, y, K, out):  # pragma: no cover - compiled
+    """out = y + h sum_j A[s, j] K[j], the state at which stage s is evaluated."""
+    for k in range(_NY):
+        out[k] = 0.0
+    for j in range(s):
+        a = _A[s, j]
+        if a != 0.0:  # about a third of the tableau is zero
+            for k in range(_NY):
+                out[k] += a * K[j, k]
+    for k in range(_NY):
+        out[k] = y[k] + h * out[k]
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _dense_coefficients(t_old, h, y_old, y_new, K, Fd, ytmp, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq,
                         ph):  # pragma: no cover - compiled
     """Fill ``Fd`` (7 x 7) with DOP853's dense-output coefficients for the step t_old -> t_old + h.
 
     Evaluates the 3 extra stages (rows 13-15 of ``K``); rows 0-12 must hold the step's stages with
     row 12 = f(t_old + h, y_new).
     """
-    ytmp = np.empty(_NY)
     for s in range(_NS + 1, 16):
-        for k in range(_NY):
-            acc = 0.0
-            for j in range(s):
-                acc += _A[s, j] * K[j, k]
-            ytmp[k] = y_old[k] + h * acc
+        _stage_input(s, h, y_old, K, ytmp)
         _rhs(t_old + _C[s] * h, ytmp, K[s], pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq, ph)
     for k in range(_NY):
         dy = y_new[k] - y_old[k]
         Fd[0, k] = dy
         Fd[1, k] = h * K[0, k] - dy
         Fd[2, k] = 2.0 * dy - h * (K[_NS, k] + K[0, k])
-        for r in range(4):
-            acc = 0.0
-            for j in range(16):
-                acc += _D[r, j] * K[j, k]
-            Fd[3 + r, k] = h * acc
+    for r in range(4):
+        for k in range(_NY):
+            Fd[3 + r, k] = 0.0
+        for j in range(16):
+            d = _D[r, j]
+            if d != 0.0:  # D, like A, is sparse
+                for k in range(_NY):
+                    Fd[3 + r, k] += d * K[j, k]
+        for k in range(_NY):
+            Fd[3 + r, k] *= h
 
 
 @njit(fastmath=False, error_model="numpy", cache=True)
@@ -286,11 +300,7 @@ def _integrate_run(i, par, y0, law_a, seg_t, seg_kp, seg_thd, n_seg, presc, t_fi
             h = t_new - t
             # the 12 stages; K[0] = f(t, y) is already there
             for s in range(1, _NS):
-                for k in range(_NY):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += _A[s, j] * K[j, k]
-                    ytmp[k] = y[k] + h * acc
+                _stage_input(s, h, y, K, ytmp)
                 _rhs(t + _C[s] * h, ytmp, K[s], pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq, ph)
             for k in range(_NY):
                 acc = 0.0
@@ -349,7 +359,7 @@ def _integrate_run(i, par, y0, law_a, seg_t, seg_kp, seg_thd, n_seg, presc, t_fi
         # samples inside (t, t_new], from the dense output
         if i_out < n_out and t_out[i_out] <= t_new:
             if t_out[i_out] < t_new:
-                _dense_coefficients(t, h, y, y_new, K, Fd, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq, ph)
+                _dense_coefficients(t, h, y, y_new, K, Fd, ytmp, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq, ph)
                 n_rhs += 3
                 have_dense = True
             while i_out < n_out and t_out[i_out] <= t_new:
@@ -376,7 +386,7 @@ def _integrate_run(i, par, y0, law_a, seg_t, seg_kp, seg_thd, n_seg, presc, t_fi
                         lo = mid
             else:
                 if not have_dense:
-                    _dense_coefficients(t, h, y, y_new, K, Fd, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq,
+                    _dense_coefficients(t, h, y, y_new, K, Fd, ytmp, pa, pb, pM, pJ, pm, law, kp, thd, off, amp, frq,
                                         ph)
                     n_rhs += 3
                 lo = 0.0
