@@ -93,10 +93,10 @@ def main(argv=None):
           % (os.cpu_count(), len(os.sched_getaffinity(0)), numba.config.NUMBA_NUM_THREADS,
              numba.threading_layer() if _warm() else "?"))
     print("- load average before the run (1, 5, 15 min): %.2f, %.2f, %.2f" % os.getloadavg())
-    print(f"- CPU: {platform.processor() or platform.machine()}; numpy {np.__version__}; scipy {scipy.__version__}; "
+    print(f"- CPU: {_cpu_name()}; numpy {np.__version__}; scipy {scipy.__version__}; "
           f"numba {numba.__version__}; Python {platform.python_version()}")
-    print(f"- workload: the paper's cart, t_final = {args.t_final:g}, kp cycling {GAINS}, c(0) = {C_JUDICIOUS} +- 1e-3; "
-          f"batch of {args.runs} runs, adaptive baseline on the first {nb}")
+    print(f"- workload: the paper's cart, t_final = {args.t_final:g}, kp cycling {GAINS}, "
+          f"c(0) = {C_JUDICIOUS} +- 1e-3; batch of {args.runs} runs, adaptive baseline on the first {nb}")
     print(f"- medians of {args.repeat} (batch) / {args.baseline_repeat} x {nb} (adaptive, per run) timings, "
           "warm-up excluded; rtol 1e-10, atol 1e-12 for both")
     print()
@@ -120,6 +120,17 @@ def main(argv=None):
     for label, dt, rb, th, r, ratio, err, steps, rhs in rows:
         print(f"| {label} | {dt:g} | {rb:.3g} | {th} | {r:.3g} | {r / th:.3g} | {ratio:.0f}x | {err:.1e} | "
               f"{steps:.0f} | {rhs:.0f} |")
+
+
+def _cpu_name():
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def _warm():

@@ -167,3 +167,17 @@ def test_interrupted_sweep_resumes_with_only_the_missing_points(tmp_path):
     assert rep.n_already_done == done_before and rep.n_computed == 30 - done_before
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         assert ds["status"].size == 30 and int((ds["status"] == 2).sum()) == 0
+
+
+def test_batch_method_agrees_with_adaptive(tmp_path, cluster):
+    path = _files(tmp_path)
+    adaptive = run_sweep(load_sweep(path), tmp_path / "a.nc", client=cluster)
+    (tmp_path / "sweep.toml").write_text('method = "batch"\n' + SWEEP)
+    batch = run_sweep(load_sweep(path), tmp_path / "b.nc", client=cluster)
+    assert adaptive.n_points == batch.n_points == 12
+    with xr.open_dataset(tmp_path / "a.nc", engine="h5netcdf") as a, xr.open_dataset(tmp_path / "b.nc", engine="h5netcdf") as b:
+        assert (a["status"] == b["status"]).all()
+        ok = a["status"] == 0
+        assert int(ok.sum()) > 0
+        for name in ("final_speed", "max_abs_c", "settling_time", "final_c_dot"):
+            np.testing.assert_allclose(b[name].where(ok), a[name].where(ok), rtol=1e-6, atol=1e-9, err_msg=name)

@@ -138,12 +138,12 @@ def test_progress_callback_and_validation():
 
 
 def test_removed_vortices_are_counted_and_logged():
-    """A coarse radial-offset run sweeps a young vortex into the body (near t = 2.06): removed and logged."""
-    r = simulate_foil(t_final=2.2, dt=0.02, output_dt=0.1, placement="radial")
+    """A coarse radial-offset run sweeps a young vortex into the body (near t = 2.9): removed and logged."""
+    r = simulate_foil(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial")
     n_rem = r["n_removed"][-1]
     assert n_rem >= 1 and n_rem == r["removed_t"].size == r["removed_gamma"].size
-    assert r["n_vortices"][-1] + n_rem == 110
-    assert np.all((r["removed_t"] > 2.0) & (r["removed_t"] <= 2.2)) and np.all(r["removed_gamma"] != 0)
+    assert r["n_vortices"][-1] + n_rem == 150
+    assert np.all((r["removed_t"] > 2.0) & (r["removed_t"] <= 3.0)) and np.all(r["removed_gamma"] != 0)
     assert not np.isin(r["removed_id"], r["vortex_id"]).any()
     assert np.max(np.abs(r["impulse_x"])) < 1e-10  # removal keeps the total impulse
     assert np.max(np.abs(r["angular_impulse"])) < 1e-10
@@ -156,3 +156,18 @@ def test_shedding_interval_refinement_mason():
     b = simulate_foil(t_final=3.0, dt=0.005, output_dt=0.1)
     assert abs(b.final("speed") - a.final("speed")) < 0.05 * b.final("speed")
     assert np.max(np.abs(a["theta"] - b["theta"])) < 0.05
+
+
+def test_saturation_instants_are_integration_boundaries():
+    """Entering (ds/dt jumps to 0) and leaving (a kink) the camber bound are located inside their
+    steps, so RK4 keeps its fourth order through both (shedding off: a smooth reference exists)."""
+    def run(dt):
+        return simulate_foil(t_final=1.2, dt=dt, output_dt=0.2, shedding=False, camber_max=0.2, u=0.3, omega=0.5)
+
+    ref = run(0.00125)
+    c = ref["camber"]
+    assert np.any(c == -0.2) and np.any(c == 0.2) and np.any(np.abs(c) < 0.2)  # in, out and in again
+    for name in ("origin_x", "origin_y", "theta"):
+        errs = [np.max(np.abs(run(dt)[name] - ref[name])) for dt in (0.04, 0.02, 0.01)]
+        orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+        assert np.all(orders > 2.9), (name, errs, orders)

@@ -100,7 +100,7 @@ def _judicious_curve(ds, steps, n):
         raw.setdefault("initial", {})["c"] = 0.0
         sc = parse_scenario(raw)
         try:
-            j = judicious_offset(sc.vehicle, sc.initial, sc.control, sc.simulation, max_horizon=2e4)
+            j = judicious_offset(sc.vehicle, sc.initial, sc.control, sc.simulation)
         except RuntimeError:
             continue
         if j.converged:

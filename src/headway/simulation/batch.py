@@ -921,12 +921,15 @@ def simulate_cart_batch(
     )
     if parallel:
         old = numba.get_num_threads()
+        # runs differ in cost (gains, divergence): hand them out one at a time, not in equal blocks
+        old_chunk = numba.set_parallel_chunksize(1)
         try:
             if threads is not None:
                 numba.set_num_threads(int(threads))
             _batch_parallel(*args)
         finally:
             numba.set_num_threads(old)
+            numba.set_parallel_chunksize(old_chunk)
     else:
         _batch_serial(*args)
     return _finish(par, ctl, num, reason, t_div, t_end, y_end, max_c, t_out, samples if t_out is not None else None,

@@ -62,6 +62,9 @@ class CartNumerics:
         A run whose |c| exceeds this offset (L) is stopped with status ``"diverged"``.
     chunk : float
         Restart boundary every ``chunk`` time units for progress and divergence checks (T).
+    max_step : float
+        Largest integration step (T); it only binds once a run has settled, where DOP853 would
+        otherwise grow the step until its stiffness test aborts the run.
     """
 
     t_final: float = 3000.0
@@ -70,6 +73,7 @@ class CartNumerics:
     atol: float = 1e-12
     c_limit: float = 100.0
     chunk: float = 50.0
+    max_step: float = 5.0
 
 
 def _segment_rhs(p: model.CartParameters, control, t_start: float):
@@ -127,6 +131,7 @@ def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=N
         check=check,
         progress=progress,
         chunk=num.chunk,
+        max_step=num.max_step,
     )
 
 

@@ -11,7 +11,10 @@ inside the right-hand side.
 Controller (camber rate ``ds/dt``, length/time):
 
 * ``"proportional"``: ``sign * kp(t) * (theta - theta_d(t))``, set to 0 at the
-  saturation ``|s| = camber_max`` when it points outward;
+  saturation ``|s| = camber_max`` when it points outward; the instants the camber
+  reaches the bound (the rate jumps to 0) and leaves it (the rate has a kink) are
+  located inside their step (regula falsi on the RK step) and made boundaries of
+  integration;
 * ``"prescribed"``: ``s(t) = offset + amplitude sin(frequency t + phase)``;
 * ``"none"``: frozen shape.
 
@@ -228,14 +231,21 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     if law == "prescribed":
         camber = offset + amplitude * math.sin(phase)
 
-    def control(t, th, s, t_seg):
-        """ds/dt; schedules are read at the start ``t_seg`` of the current piece."""
-        if law == "none":
+    def free_rate(th, t_seg):
+        return sign * kp_s(t_seg) * (th - hd_s(t_seg))
+
+    def control(t, th, s, t_seg, mode="sat"):
+        """ds/dt; schedules are read at the start ``t_seg`` of the current piece.
+
+        ``mode``: ``"sat"`` the law with saturation, ``"free"`` without it, ``"hold"`` zero
+        (a camber held at its bound); the last two serve the location of saturation events.
+        """
+        if law == "none" or mode == "hold":
             return 0.0
         if law == "prescribed":
             return amplitude * frequency * math.cos(frequency * t + phase)
-        rate = sign * kp_s(t_seg) * (th - hd_s(t_seg))
-        if (s >= camber_max and rate > 0) or (s <= -camber_max and rate < 0):
+        rate = free_rate(th, t_seg)
+        if mode == "sat" and ((s >= camber_max and rate > 0) or (s <= -camber_max and rate < 0)):
             return 0.0
         return rate
 
@@ -287,10 +297,10 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         wake_t.append(n * dt)
         wake.append((lab_vortex_positions(model, st), st.gamma.copy(), st.ids.copy()))
 
-    def advance(st: FoilState, ta: float, tb: float) -> FoilState:
+    def rk_step(st: FoilState, ta: float, tb: float, mode: str = "sat") -> np.ndarray:
         h = tb - ta
         y = np.concatenate([[st.x0, st.theta, st.camber], st.sigma]).astype(complex)
-        args = (st.gamma, st.impulse, st.angular_impulse, lambda t, th, s: control(t, th, s, ta))
+        args = (st.gamma, st.impulse, st.angular_impulse, lambda t, th, s: control(t, th, s, ta, mode))
         f = lambda t, yy: state_derivative(model, t, yy, *args)[0]  # noqa: E731
         if integrator == "rk4":
             k1 = f(ta, y)
@@ -303,12 +313,71 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             y = y + h * f(ta + h / 2, y + h / 2 * k1)
         if not np.all(np.isfinite(y)):
             raise FloatingPointError(f"non-finite state after the step to t = {tb:.6g}")
-        s_new = float(y[2].real)
-        if law == "prescribed":
-            s_new = offset + amplitude * math.sin(frequency * tb + phase)  # exact, no drift
-        elif law == "proportional":
-            s_new = min(max(s_new, -camber_max), camber_max)
+        return y
+
+    def to_state(st: FoilState, y: np.ndarray, tb: float, s_new: float) -> FoilState:
         return st.with_(t=tb, x0=complex(y[0]), theta=float(y[1].real), camber=s_new, sigma=y[3:].copy())
+
+    def locate(g, lo: float, hi: float, g_lo: float, g_hi: float) -> float:
+        """Root of ``g`` in ``(lo, hi)`` bracketed by a sign change (Illinois regula falsi)."""
+        side, mid = 0, 0.5 * (lo + hi)
+        for _ in range(60):
+            mid = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+            gm = g(mid)
+            if gm == 0 or hi - lo <= 1e-13 * max(1.0, abs(hi)):
+                return mid
+            if (gm > 0) == (g_hi > 0):
+                hi, g_hi = mid, gm
+                if side == 1:
+                    g_lo /= 2
+                side = 1
+            else:
+                lo, g_lo = mid, gm
+                if side == -1:
+                    g_hi /= 2
+                side = -1
+            if abs(gm) <= 1e-15 * max(1.0, camber_max):
+                return mid
+        return mid
+
+    def clip(x: float) -> float:
+        return min(max(x, -camber_max), camber_max)
+
+    def advance(st: FoilState, ta: float, tb: float) -> FoilState:
+        # The camber rate of the saturated law jumps when the camber reaches its bound and has a
+        # kink when it leaves it: both instants are located inside the step and made boundaries
+        # of integration, so that the step keeps the order of the integrator.
+        if law == "prescribed":
+            y = rk_step(st, ta, tb)
+            return to_state(st, y, tb, offset + amplitude * math.sin(frequency * tb + phase))  # exact
+        if law == "none":
+            return to_state(st, rk_step(st, ta, tb), tb, st.camber)
+        if abs(st.camber) >= camber_max:
+            bound = math.copysign(camber_max, st.camber)
+            st = st.with_(camber=bound)
+            if free_rate(st.theta, ta) * bound > 0:  # held at the bound
+                y = rk_step(st, ta, tb, "hold")
+                g_hi = free_rate(float(y[1].real), ta) * bound
+                if g_hi > 0:
+                    return to_state(st, y, tb, bound)
+                g = lambda t: free_rate(float(rk_step(st, ta, t, "hold")[1].real), ta) * bound  # noqa: E731
+                t_ex = locate(g, ta, tb, free_rate(st.theta, ta) * bound, g_hi)
+                if not ta < t_ex < tb:
+                    return to_state(st, y, tb, bound)
+                st = to_state(st, rk_step(st, ta, t_ex, "hold"), t_ex, bound)
+                ta = t_ex
+        y = rk_step(st, ta, tb, "free")
+        s_new = float(y[2].real)
+        if abs(s_new) <= camber_max:
+            return to_state(st, y, tb, s_new)
+        bound = math.copysign(camber_max, s_new)
+        g = lambda t: float(rk_step(st, ta, t, "free")[2].real) - bound  # noqa: E731
+        t_sat = locate(g, ta, tb, st.camber - bound, s_new - bound)
+        if not ta < t_sat < tb:
+            return to_state(st, rk_step(st, ta, tb), tb, clip(s_new))
+        st1 = to_state(st, rk_step(st, ta, t_sat, "free"), t_sat, bound)
+        y = rk_step(st1, t_sat, tb, "hold")
+        return to_state(st1, y, tb, bound)
 
     n = 0
     try:

@@ -53,6 +53,7 @@ def integrate_segments(
     check: Callable[[float, np.ndarray], str] | None = None,
     progress: Callable[[float], None] | None = None,
     max_steps: int = 10_000_000,
+    max_step: float = 0.0,
     chunk: float | None = None,
 ) -> Integration:
     """Integrate from ``t_out[0]`` through all output times, restarting at each event.
@@ -75,6 +76,9 @@ def integrate_segments(
         at every output time and at every internal boundary.
     progress : callable, optional
         Called with the time reached after each output sample.
+    max_step : float
+        Largest step (0: unbounded). Bounding it keeps DOP853's stiffness test from aborting a
+        run that has settled (the step then grows until it meets the stability boundary).
     chunk : float, optional
         Extra restart boundaries every ``chunk`` time units (bounds the work between progress
         updates and divergence checks on long runs with sparse output).
@@ -106,7 +110,7 @@ def integrate_segments(
             counter[0] += 1
             return f(t, yy)
 
-        solver = ode(g).set_integrator("dop853", rtol=rtol, atol=atol, nsteps=max_steps)
+        solver = ode(g).set_integrator("dop853", rtol=rtol, atol=atol, nsteps=max_steps, max_step=max_step)
         solver.set_initial_value(y, a)
         targets = [t for t in t_out[i_out:] if t <= b + 1e-12 * max(1.0, abs(b))]
         if not targets or targets[-1] < b:
