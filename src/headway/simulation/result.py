@@ -52,6 +52,8 @@ class Result:
         Why a run diverged (empty when completed).
     extra : dict of str -> (dims, ndarray)
         Further variables with their dimension names (e.g. the final wake on ``vortex``).
+    final_state : object, optional
+        The model's full state at the last sample (for continuing a run; not exported).
     """
 
     kind: str
@@ -61,6 +63,7 @@ class Result:
     status: str = "completed"
     reason: str = ""
     extra: dict[str, tuple[tuple[str, ...], np.ndarray]] = field(default_factory=dict)
+    final_state: Any = field(default=None, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "t":
