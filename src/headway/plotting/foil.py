@@ -93,15 +93,19 @@ def _fig2_kwargs(**over):
 
 
 def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
-         gains: tuple[float, float] = (12.0, 4.0)):
-    """Fig. 2: the foil with its wake, heading against time, speed against time for two gains."""
+         gains: tuple[float, float] = (12.0, 4.0), overrides: dict | None = None):
+    """Fig. 2: the foil with its wake, heading against time, speed against time for two gains.
+
+    ``overrides`` are keyword arguments of ``simulate_foil`` replacing the bundled scenario's
+    (e.g. a coarser ``dt`` and ``shedding_interval`` for a quick look).
+    """
     import matplotlib.pyplot as plt
 
     from ..simulation.foil import simulate_foil
     from .figures import FigureOutput
 
     cb = (lambda t, T: progress(t)) if progress else None
-    runs = [simulate_foil(**_fig2_kwargs(kp=kp, t_final=t_final), progress=cb) for kp in gains]
+    runs = [simulate_foil(**_fig2_kwargs(kp=kp, t_final=t_final, **(overrides or {})), progress=cb) for kp in gains]
     fig = plt.figure(figsize=(12, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
     ax_w = fig.add_subplot(gs[:, 0])
@@ -131,7 +135,7 @@ def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
 
 
 def fig5(out_dir, progress: Callable | None = None, *, t_step: float = 8.0, t_final: float = 20.0,
-         gains_after: tuple[float, float] = (1.0, 4.0), kp0: float = 12.0):
+         gains_after: tuple[float, float] = (1.0, 4.0), kp0: float = 12.0, overrides: dict | None = None):
     """Fig. 5: deceleration without turning after the gain steps from 12 to 1 and from 12 to 4."""
     import matplotlib.pyplot as plt
 
@@ -142,6 +146,7 @@ def fig5(out_dir, progress: Callable | None = None, *, t_step: float = 8.0, t_fi
     runs = []
     for kp1 in gains_after:
         kw = _fig2_kwargs(kp=[[0.0, kp0], [t_step, kp1]], t_final=t_final, wake_output_dt=0.25)
+        kw.update(overrides or {})
         runs.append(simulate_foil(**kw, progress=cb))
     fig = plt.figure(figsize=(12, 7), constrained_layout=True)
     gs = fig.add_gridspec(2, 2)
