@@ -24,7 +24,7 @@ __all__ = ["parse_foil", "simulate_foil_scenario"]
 
 _VEHICLE = {"kind", "family", "r_c", "k", "a", "eps0", "body_momentum"}
 _INITIAL = {"theta", "camber", "u", "v", "omega"}
-_CONTROL = {"law", "kp", "heading", "kp_sign", "camber_max", "offset", "amplitude", "frequency", "phase"}
+_CONTROL = {"law", "kp", "speed", "heading", "kp_sign", "camber_max", "offset", "amplitude", "frequency", "phase"}
 _SHEDDING = {"enabled", "interval", "placement"}
 _SIMULATION = {"t_final", "dt", "output_dt", "integrator"}
 
@@ -119,7 +119,8 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     if not all(math.isfinite(v) for v in kw.values() if isinstance(v, float)):
         raise ScenarioError("<scenario>", kw, "all numbers must be finite")  # pragma: no cover
     numerics = SimpleNamespace(t_final=t_final, dt=dt, output_dt=output_dt, integrator=integ)
-    return Scenario("foil", kw, None, control, numerics, None, source, raw)
+    speed = float(con["speed"]) if "speed" in con else None
+    return Scenario("foil", kw, None, control, numerics, None, source, raw, speed)
 
 
 def simulate_foil_scenario(scenario: Scenario, progress=None):

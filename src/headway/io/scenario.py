@@ -31,7 +31,7 @@ __all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "simu
 
 _CART_VEHICLE = {"kind", "a", "b", "M", "J", "m"}
 _CART_INITIAL = {"x", "y", "theta", "u", "omega", "c", "c_dot"}
-_CONTROL_COMMON = {"law", "kp", "heading", "kp_sign", "offset", "amplitude", "frequency", "phase"}
+_CONTROL_COMMON = {"law", "kp", "speed", "heading", "kp_sign", "offset", "amplitude", "frequency", "phase"}
 _CART_SIMULATION = {"t_final", "output_dt", "rtol", "atol", "c_limit"}
 _LAWS = ("proportional", "prescribed", "none")
 
@@ -66,6 +66,7 @@ class Scenario:
     shedding: Any = None
     source: str = ""
     raw: dict = field(default_factory=dict, repr=False, compare=False)
+    speed: float | None = None  # control.speed: a requested asymptotic speed (the gain is chosen)
 
 
 # -- small validators -------------------------------------------------------------------------
@@ -129,14 +130,20 @@ def _control(sec: dict, *, key: str = "control"):
         raise ScenarioError(f"{key}.law", law, f"must be one of {', '.join(map(repr, _LAWS))}")
     used = {"law"}
     if law == "proportional":
-        if "kp" not in sec:
-            raise ScenarioError(f"{key}.kp", None, "required by law = 'proportional' (a number or a schedule)")
-        kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        if "kp" in sec and "speed" in sec:
+            raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
+        if "speed" in sec:
+            _number(f"{key}.speed", sec["speed"], minimum=0.0, strict=True)
+            kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
+        elif "kp" not in sec:
+            raise ScenarioError(f"{key}.kp", None, "required by law = 'proportional' (a number or a schedule), or give control.speed")
+        else:
+            kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
         heading = _schedule(f"{key}.heading", sec.get("heading", 0.0))
         sign = sec.get("kp_sign", 1)
         if sign not in (1, -1):
             raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
-        used |= {"kp", "heading", "kp_sign"}
+        used |= {"kp", "speed", "heading", "kp_sign"}
         ctl = Proportional(kp, heading, float(sign))
     elif law == "prescribed":
         vals = {n: _number(f"{key}.{n}", sec.get(n, d)) for n, d in
@@ -200,7 +207,8 @@ def _cart(raw: dict, source: str) -> Scenario:
     atol = _number("simulation.atol", sim.get("atol", d.atol), minimum=0.0, strict=True)
     c_limit = _number("simulation.c_limit", sim.get("c_limit", d.c_limit), minimum=0.0, strict=True)
     numerics = CartNumerics(t_final=t_final, output_dt=output_dt, rtol=rtol, atol=atol, c_limit=c_limit)
-    return Scenario("cart", vehicle, initial, control, numerics, None, source, raw)
+    speed = float(con["speed"]) if "speed" in con else None
+    return Scenario("cart", vehicle, initial, control, numerics, None, source, raw, speed)
 
 
 # -- entry points -----------------------------------------------------------------------------
@@ -243,7 +251,27 @@ def load_scenario(path) -> Scenario:
 
 
 def simulate(scenario: Scenario, progress=None):
-    """Run a validated scenario and return its :class:`~headway.simulation.result.Result`."""
+    """Run a validated scenario and return its :class:`~headway.simulation.result.Result`.
+
+    A scenario with ``control.speed`` first gets its gain from the vehicle's gain-to-speed map
+    (:mod:`headway.navigation.speed`); the gain used is in the output attributes.
+    """
+    if scenario.speed is not None:
+        import copy
+
+        from ..navigation.speed import SpeedRequestError, gain_for_speed
+
+        try:
+            kp, sm = gain_for_speed(scenario.raw, scenario.speed)
+        except SpeedRequestError as exc:
+            raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
+        raw = copy.deepcopy(scenario.raw)
+        raw["control"].pop("speed")
+        raw["control"]["kp"] = kp
+        res = simulate(parse_scenario(raw, scenario.source), progress)
+        res.attrs.update(requested_speed=scenario.speed, kp_from_speed=kp, speed_map_exponent=sm.exponent,
+                         speed_map_coefficient=sm.coefficient)
+        return res
     if scenario.kind == "cart":
         from ..simulation.cart import simulate_cart
 

@@ -71,7 +71,20 @@ def plot_snapshot(ds, ax=None, *, time: float | None = None, window: float | Non
     draw_foil(ax, attrs, _series_at(ds, "camber", t), origin, _series_at(ds, "theta", t))
     ax.set_aspect("equal")
     if window:
-        ax.set_xlim(origin.real - window, origin.real + 0.4 * window)
+        x0, x1 = origin.real - window, origin.real + 0.4 * window
+        y0, y1 = origin.imag - 0.35 * window, origin.imag + 0.35 * window
+    else:
+        # frame the path swum so far and the near wake; far vortices (the starting pair) are counted
+        upto = ds["t"].values <= t + 1e-9
+        px, py = ds["x"].values[upto], ds["y"].values[upto]
+        x0, x1 = px.min() - 4.0, px.max() + 3.0
+        y0, y1 = py.min() - 3.0, py.max() + 3.0
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ok = np.isfinite(wx)
+    outside = int(np.sum(ok & ((wx < x0) | (wx > x1) | (wy < y0) | (wy > y1))))
+    if outside:
+        ax.text(0.01, 0.01, f"{outside} vortices outside the frame", transform=ax.transAxes, fontsize=7)
     ax.set_title(f"t = {t:g}", fontsize=9)
     return ax
 

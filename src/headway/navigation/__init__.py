@@ -1,0 +1,1 @@
+"""Navigation: choosing gains for speeds (and, later, headings and waypoints)."""

@@ -1,0 +1,142 @@
+"""Speed by gain: the asymptotic speed as a function of the feedback gain, and its inverse.
+
+The paper's navigation idea: the heading is set by proportional control, the speed by the gain.
+Both vehicles have an exact time-rescaling symmetry that makes the gain-to-speed map a power law
+once one point of it is known:
+
+* **Cart.** With c'(0) = 0 and a start from rest (or any initial velocities scaled with
+  sqrt(kp)), replacing kp by s kp traverses the same path sqrt(s) times faster, so the asymptotic
+  speed is ``v(kp) = v(kp_ref) sqrt(kp / kp_ref)`` *exactly* (tested to 1e-10).
+* **Foil.** The camber law has the single time scale 1/kp: with the time step and the shedding
+  interval scaled by 1/s, kp -> s kp traverses the same path s times faster,
+  ``v(kp) = v(kp_ref) kp / kp_ref``. At fixed numerics it holds to the discretisation error of
+  the shedding (see docs/foil-convergence.md).
+
+:func:`calibrate` runs the reference point once and caches the result on disk (keyed by a hash of
+the scenario, so a changed scenario is recalibrated); :func:`gain_for_speed` inverts the map.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+__all__ = ["SpeedMap", "calibrate", "gain_for_speed", "cache_dir", "SpeedRequestError"]
+
+_EXPONENT = {"cart": 0.5, "foil": 1.0}
+
+
+class SpeedRequestError(ValueError):
+    """A requested speed the vehicle cannot be given by the gain alone."""
+
+
+@dataclass(frozen=True)
+class SpeedMap:
+    """``speed = coefficient * kp ** exponent`` for one scenario (speed in L/T, kp as in the law).
+
+    ``kp_ref`` and ``speed_ref`` are the calibration run's gain and its measured asymptotic speed
+    (mean centroid speed over the last ``tail`` of the run).
+    """
+
+    vehicle: str
+    exponent: float
+    kp_ref: float
+    speed_ref: float
+    tail: float
+    key: str
+
+    @property
+    def coefficient(self) -> float:
+        return self.speed_ref / self.kp_ref**self.exponent
+
+    def speed(self, kp: float) -> float:
+        """Asymptotic speed at gain ``kp``."""
+        return self.coefficient * kp**self.exponent
+
+    def gain(self, speed: float) -> float:
+        """The gain that gives the asymptotic ``speed``."""
+        if not speed > 0:
+            raise SpeedRequestError(f"control.speed = {speed!r}: must be > 0")
+        return (speed / self.coefficient) ** (1.0 / self.exponent)
+
+
+def cache_dir() -> Path:
+    """Where calibrations are kept: ``$HEADWAY_CACHE_DIR``, else ``$XDG_CACHE_HOME/headway``."""
+    env = os.environ.get("HEADWAY_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "headway" / "speed-maps"
+
+
+def _key(raw: dict) -> str:
+    return hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def _check_symmetry(raw: dict):
+    kind = raw["vehicle"]["kind"]
+    con = raw.get("control", {})
+    if con.get("law", "proportional") != "proportional":
+        raise SpeedRequestError("control.speed needs control.law = 'proportional'")
+    heading = con.get("heading", 0.0)
+    if isinstance(heading, list) and len(heading) > 1:
+        raise SpeedRequestError(
+            "control.speed with a heading schedule of several steps: the gain-to-speed law holds for one "
+            "step from the initial state; give heading = [[0.0, value]] (multi-step missions are planned "
+            "by the waypoint law)")
+    ini = raw.get("initial", {})
+    if kind == "cart" and float(ini.get("c_dot", 0.0)) != 0.0:
+        raise SpeedRequestError("control.speed for the cart needs initial.c_dot = 0 (the rescaling symmetry)")
+    if any(float(ini.get(k, 0.0)) != 0.0 for k in (("u", "omega") if kind == "cart" else ("u", "v", "omega"))):
+        raise SpeedRequestError("control.speed needs a start from rest (initial velocities 0)")
+
+
+def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use_cache: bool = True) -> SpeedMap:
+    """The gain-to-speed map of a scenario (the parsed TOML, ``control.speed`` ignored).
+
+    Runs the scenario once at ``kp_ref`` (default: its own ``kp`` if given, else 1) and measures the
+    asymptotic speed; the exact scaling law of the vehicle does the rest. The result is cached in
+    :func:`cache_dir` under a hash of the scenario.
+    """
+    from ..analysis.metrics import tail_mean
+    from ..io.scenario import parse_scenario, simulate
+
+    raw = copy.deepcopy(raw)
+    con = raw.setdefault("control", {})
+    con.pop("speed", None)
+    _check_symmetry(raw)
+    kind = raw["vehicle"]["kind"]
+    if kp_ref is None:
+        kp = con.get("kp", 1.0)
+        kp_ref = float(kp if isinstance(kp, (int, float)) else 1.0)
+    con["kp"] = kp_ref
+    key = _key({"raw": raw, "tail": tail})
+    path = cache_dir() / f"{kind}-{key}.json"
+    if use_cache and path.is_file():
+        try:
+            return SpeedMap(**json.loads(path.read_text()))
+        except (ValueError, TypeError):
+            pass
+    res = simulate(parse_scenario(raw))
+    if not res.completed:
+        raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} diverged ({res.reason}); "
+                                "this heading step cannot be flown with this law")
+    sm = SpeedMap(kind, _EXPONENT[kind], kp_ref, tail_mean(res.t, res["speed"], tail), tail, key)
+    if use_cache:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(json.dumps(asdict(sm)))
+            os.replace(tmp, path)
+        except OSError:
+            pass  # a read-only cache only costs a recalibration next time
+    return sm
+
+
+def gain_for_speed(raw: dict, speed: float, **kwargs) -> tuple[float, SpeedMap]:
+    """The gain that gives ``speed`` for a scenario, and the map used."""
+    sm = calibrate(raw, **kwargs)
+    return sm.gain(speed), sm
