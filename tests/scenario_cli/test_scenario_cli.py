@@ -129,3 +129,17 @@ def test_reproduce_cart_figures(tmp_path, capsys):
     # the speeds for kp = 0.25 and 1 are in the ratio sqrt(4) = 2 (time-rescaling symmetry)
     line = [l for l in outp.splitlines() if "speed ratio" in l][0]
     assert float(line.split("speed ratio")[1].split()[0]) == pytest.approx(2.0, rel=1e-4)
+
+
+def test_pid_law_from_a_scenario():
+    import tomllib
+
+    text = _with(GOOD, 'law = "proportional"', 'law = "pid"\nki = 0.001\nkd = 1.0')
+    sc = parse_scenario(tomllib.loads(text))
+    assert sc.control.name == "pid" and sc.control.kd == 1.0 and sc.control.ki == 0.001
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(tomllib.loads(_with(text, "kd = 1.0", "kd = -1.0")))
+    assert exc.value.key == "control.kd"
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(tomllib.loads(_with(GOOD, 'law = "proportional"', 'law = "proportional"\nkd = 1.0')))
+    assert exc.value.key == "control.kd"  # derivative gain is not used by the P law

@@ -9,8 +9,9 @@ The cart's keys (the public contract)::
 
     [vehicle]   kind = "cart", a, b, M, J, m
     [initial]   x, y, theta, u, omega, c (number or "auto"), c_dot      (all default 0)
-    [control]   law = "proportional" | "prescribed" | "none"
-                kp = number or [[t0, kp0], [t1, kp1], ...], heading = [[t, value], ...], kp_sign
+    [control]   law = "proportional" | "pid" | "prescribed" | "none"
+                kp = number or [[t0, kp0], [t1, kp1], ...] (or speed = v: the gain is chosen),
+                heading = [[t, value], ...], kp_sign; pid: ki, kd
                 prescribed: offset, amplitude, frequency, phase
     [simulation] t_final, output_dt, rtol, atol, c_limit
 """
@@ -22,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..control.laws import NoControl, Prescribed, Proportional
+from ..control.laws import PID, NoControl, Prescribed, Proportional
 from ..control.schedules import Schedule
 from ..models.cart import CartParameters
 from ..simulation.cart import CartInitial, CartNumerics
@@ -31,9 +32,9 @@ __all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "simu
 
 _CART_VEHICLE = {"kind", "a", "b", "M", "J", "m"}
 _CART_INITIAL = {"x", "y", "theta", "u", "omega", "c", "c_dot"}
-_CONTROL_COMMON = {"law", "kp", "speed", "heading", "kp_sign", "offset", "amplitude", "frequency", "phase"}
+_CONTROL_COMMON = {"law", "kp", "speed", "heading", "kp_sign", "ki", "kd", "offset", "amplitude", "frequency", "phase"}
 _CART_SIMULATION = {"t_final", "output_dt", "rtol", "atol", "c_limit"}
-_LAWS = ("proportional", "prescribed", "none")
+_LAWS = ("proportional", "pid", "prescribed", "none")
 
 
 class ScenarioError(ValueError):
@@ -129,7 +130,19 @@ def _control(sec: dict, *, key: str = "control"):
     if law not in _LAWS:
         raise ScenarioError(f"{key}.law", law, f"must be one of {', '.join(map(repr, _LAWS))}")
     used = {"law"}
-    if law == "proportional":
+    if law == "pid":
+        if "kp" not in sec:
+            raise ScenarioError(f"{key}.kp", None, "required by law = 'pid' (a number or a schedule)")
+        kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        heading = _schedule(f"{key}.heading", sec.get("heading", 0.0))
+        sign = sec.get("kp_sign", 1)
+        if sign not in (1, -1):
+            raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
+        ki = _number(f"{key}.ki", sec.get("ki", 0.0), minimum=0.0)
+        kd = _number(f"{key}.kd", sec.get("kd", 0.0), minimum=0.0)
+        used |= {"kp", "heading", "kp_sign", "ki", "kd"}
+        ctl = PID(kp, heading, float(sign), ki, kd)
+    elif law == "proportional":
         if "kp" in sec and "speed" in sec:
             raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
         if "speed" in sec:

@@ -4,6 +4,7 @@ A run integrates the reduced state ``(x, y, theta, p1, p2, c, c')`` of
 :mod:`headway.models.cart` with the mass driven by a control law of :mod:`headway.control.laws`:
 
 * ``Proportional``: c'' = kp(t) (theta - theta_desired(t)) (the paper's law (3));
+* ``PID``: c'' = kp e + ki int e dt + kd theta' (the integral is an extra state component);
 * ``Prescribed``: c(t) = offset + amplitude sin(frequency t + phase), evaluated exactly;
 * ``NoControl``: c frozen at its initial value.
 
@@ -19,7 +20,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ..control.laws import NoControl, Prescribed, Proportional
+from ..control.laws import PID, NoControl, Prescribed, Proportional
 from ..models import cart as model
 from .integrate import integrate_segments, output_times
 from .result import Result
@@ -79,7 +80,17 @@ class CartNumerics:
 def _segment_rhs(p: model.CartParameters, control, t_start: float):
     """The right-hand side valid on a segment starting at ``t_start``."""
     deriv = model.state_derivative
-    if isinstance(control, Proportional):
+    if isinstance(control, PID):
+        kp = control.sign * control.kp(t_start)
+        ki, kd = control.sign * control.ki, control.sign * control.kd
+        th_d = control.heading(t_start)
+
+        def f(t, y):
+            th_dot = model.velocities(p, y[3], y[4], y[5], y[6])[0]
+            e = y[2] - th_d
+            return (*deriv(p, y[:7], kp * e + ki * y[7] + kd * th_dot), e)
+
+    elif isinstance(control, Proportional):
         kp = control.sign * control.kp(t_start)
         th_d = control.heading(t_start)
 
@@ -108,7 +119,8 @@ def _initial_state(p, init: CartInitial, control, c0: float):
         c0, c_dot = control.value(0.0), control.rate(0.0)
     elif isinstance(control, NoControl):
         c_dot = 0.0
-    return model.state_from_velocities(p, init.x, init.y, init.theta, init.u, init.omega, c0, c_dot)
+    y0 = model.state_from_velocities(p, init.x, init.y, init.theta, init.u, init.omega, c0, c_dot)
+    return np.append(y0, 0.0) if isinstance(control, PID) else y0
 
 
 def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=None):
@@ -268,6 +280,8 @@ def simulate_cart(
     attrs["n_rhs"] = res.n_rhs
     if isinstance(control, Proportional):
         attrs.update(kp_schedule=control.kp.to_pairs(), heading_schedule=control.heading.to_pairs(), kp_sign=control.sign)
+    if isinstance(control, PID):
+        attrs.update(ki=control.ki, kd=control.kd)
     elif isinstance(control, Prescribed):
         attrs.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
     return Result("cart", res.t, series, attrs, res.status, res.reason)
@@ -275,6 +289,7 @@ def simulate_cart(
 
 def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
     x, yy, th, p1, p2, c, cd = (y[:, i].copy() for i in range(7))
+    extra = {"heading_error_integral": y[:, 7].copy()} if isinstance(control, PID) else {}
     if isinstance(control, Prescribed):
         c = np.array([control.value(s) for s in t])
         cd = np.array([control.rate(s) for s in t])
@@ -304,6 +319,7 @@ def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
         "energy": model.energy(p, u, omega, c, cd),
         "constraint_residual": model.constraint_residual(p, th, xd, yd, omega),
         "lateral_momentum": model.lateral_momentum(p, omega, cd),
+        **extra,
     }
 
 
@@ -332,6 +348,8 @@ def simulate_cart_unreduced(
     par = (p.a, p.b, p.M, p.J, p.m)
     if initial.c == "auto":
         raise ValueError('initial.c = "auto" is not supported here; give the number')
+    if isinstance(control, PID):
+        raise ValueError("the unreduced verification integrator supports the P, prescribed and frozen laws only")
     c0, cd0 = float(initial.c), initial.c_dot
     if isinstance(control, Prescribed):
         c0, cd0 = control.value(0.0), control.rate(0.0)
