@@ -288,7 +288,11 @@ def simulate(scenario: Scenario, progress=None):
     if scenario.kind == "cart":
         from ..simulation.cart import simulate_cart
 
-        res = simulate_cart(scenario.vehicle, scenario.initial, scenario.control, scenario.simulation, progress=progress)
+        try:
+            res = simulate_cart(scenario.vehicle, scenario.initial, scenario.control, scenario.simulation,
+                                progress=progress)
+        except RuntimeError as exc:  # no judicious offset exists for this step
+            raise ScenarioError("initial.c", scenario.initial.c, str(exc)) from None
     else:
         from .foil_scenario import simulate_foil_scenario
 

@@ -35,16 +35,20 @@ import numpy as np
 from . import kernels
 from .geometry import KELLY_K, JoukowskiShape, circle_nodes, fixed_a_family, kelly_family
 from .impulse import (
+    body_shape_momentum,
     boundary_impulse,
-    dipole_impulse,
     harmonic_extension,
     impulse_to_body,
     impulse_to_lab,
-    inertia_matrix,
-    shape_impulse,
     vortex_unit_impulses,
 )
-from .potential import rigid_potentials, shape_potential
+from .potential import (
+    _shape_stream_coefficients,
+    kelly_shape_coefficients,
+    laurent_eval,
+    rigid_potentials,
+    shape_potential,
+)
 
 __all__ = [
     "FoilModel",
@@ -83,6 +87,17 @@ class ShapeData:
         ``dw_j/dsigma`` at ``sigma_T`` for ``w1, w2, w3, w_s``.
     centroid, centroid_rate : complex
         ``Z_c`` and ``dZ_c/ds`` in body axes.
+    inertia_inv : ndarray, shape (3, 3)
+        ``M^{-1}``.
+    kirchhoff : ndarray, shape (3, 4)
+        Raw Kirchhoff impulses ``[P_x, P_y, L]`` (before symmetrisation) of the unit
+        potentials ``w1, w2, w3`` and of the FFT shape potential ``w_s``.
+    mass, polar_moment : float
+        ``m = rho A`` and ``J_0`` about ``Z = 0``.
+    ws_closed : tuple of complex or None
+        ``(A1, A2, A3)`` of the closed-form shape potential (``"closed"`` method).
+    ws_coeffs : ndarray of complex
+        Laurent coefficients of the FFT shape potential (``"fft"`` method and diagnostics).
     """
 
     shape: JoukowskiShape
@@ -92,6 +107,12 @@ class ShapeData:
     dw_T: np.ndarray
     centroid: complex
     centroid_rate: complex
+    inertia_inv: np.ndarray = None
+    kirchhoff: np.ndarray = None
+    mass: float = 0.0
+    polar_moment: float = 0.0
+    ws_closed: tuple | None = None
+    ws_coeffs: np.ndarray = None
 
 
 @dataclass(frozen=True)
@@ -175,27 +196,98 @@ class FoilModel:
         hit = self._cache.get(key)
         if hit is not None:
             return hit
-        shape = self.shape(key)
-        n = self.nodes
-        sT = shape.sigma_T
-        if self.family == "circle":  # no trailing edge
-            dw_rigid, dws = np.full(3, np.nan + 0j), np.nan + 0j
-        else:
-            dw_rigid = rigid_potentials(shape, np.array([sT]), derivative=True)[:, 0]
-            dws = shape_potential(shape, np.array([sT]), derivative=True, method=self.potential_method, n=n)[0]
-        d = ShapeData(
-            shape=shape,
-            inertia=inertia_matrix(shape, rho=self.rho, n=n),
-            shape_impulse=shape_impulse(shape, rho=self.rho, model=self.body_momentum, h_int=self.h_int, n=n),
-            sigma_T=complex(sT),
-            dw_T=np.append(dw_rigid, dws),
-            centroid=shape.centroid(n),
-            centroid_rate=shape.centroid_rate(n),
-        )
+        d = _shape_data(self, self.shape(key))
         if len(self._cache) > 64:  # RK stages of an actuated shape never repeat a camber
             self._cache.clear()
         self._cache[key] = d
         return d
+
+
+_NODES: dict = {}
+
+
+def _nodes(n: int) -> np.ndarray:
+    """:func:`~headway.models.foil.geometry.circle_nodes`, computed once per ``n``."""
+    z = _NODES.get(n)
+    if z is None:
+        z = _NODES[n] = circle_nodes(n)
+        z.setflags(write=False)
+    return z
+
+
+def _shape_data(model: FoilModel, shape: JoukowskiShape) -> ShapeData:
+    """Every shape-only quantity of one shape from one set of boundary samples.
+
+    The same quadratures as :func:`~headway.models.foil.impulse.inertia_matrix`,
+    :func:`~headway.models.foil.impulse.shape_impulse` and the centroid methods
+    of the shape (trapezoid rule on ``model.nodes`` circle nodes), with the map
+    evaluated once and the FFT shape potential summed on the nodes by an FFT.
+    """
+    n, rho = model.nodes, model.rho
+    nodes = _nodes(n)
+    Z = shape.map(nodes)
+    dZ = 1j * nodes * shape.dmap(nodes)  # dZ/dphi
+    two_pi = 2 * np.pi
+    coeffs = _shape_stream_coefficients(shape, n)
+    # w_s on the nodes: sum_k c_k sigma_j^-k = sum_k c_k exp(-2 pi i j k/n), an FFT
+    padded = np.zeros(n, dtype=complex)
+    padded[1 : coeffs.size + 1] = coeffs
+    phis = np.vstack([np.real(rigid_potentials(shape, nodes)), np.real(np.fft.fft(padded))[None, :]])
+    P = 1j * rho * two_pi * np.mean(phis * dZ, axis=-1)
+    L = rho * two_pi * np.mean(phis * np.real(np.conj(Z) * dZ), axis=-1)
+    kirchhoff = np.stack([P.real, P.imag, L])  # (3, 4): columns w1, w2, w3, w_s
+    Ma = kirchhoff[:, :3]
+    Ma = 0.5 * (Ma + Ma.T)
+    m = shape.mass(rho)
+    area = shape.area
+    first = complex(np.mean(np.abs(Z) ** 2 * dZ) * two_pi / 2j)
+    mZc = rho * first
+    J0 = float(rho * np.real(np.mean(Z * np.conj(Z) ** 2 * dZ) * two_pi / 4j))
+    Mb = np.array([[m, 0.0, -mZc.imag], [0.0, m, mZc.real], [-mZc.imag, mZc.real, J0]])
+    inertia = Ma + Mb
+    Zc = complex(first / area)
+    g = np.imag(np.conj(shape.dmap_ds(nodes)) * dZ)  # normal rate
+    dZc = complex((np.mean(Z * g) * two_pi - Zc * (np.mean(g) * two_pi)) / area)
+    if model.body_momentum == "exact":
+        Bb = np.array([m * dZc.real, m * dZc.imag, m * np.imag(np.conj(Zc) * dZc) + model.h_int])
+    else:
+        Bb = body_shape_momentum(shape, rho=rho, model=model.body_momentum, h_int=model.h_int, n=n)
+    closed = kelly_shape_coefficients(shape) if model.potential_method == "closed" and model.family != "circle" \
+        else None
+    sT = shape.sigma_T
+    if model.family == "circle":  # no trailing edge
+        dw_rigid, dws = np.full(3, np.nan + 0j), np.nan + 0j
+    else:
+        dw_rigid = rigid_potentials(shape, np.array([sT]), derivative=True)[:, 0]
+        if closed is not None:
+            dws = _closed_shape_dw(shape, closed, np.array([sT]))[0]
+        else:
+            dws = laurent_eval(coeffs, np.array([sT]), True)[0]
+    return ShapeData(
+        shape=shape, inertia=inertia, shape_impulse=kirchhoff[:, 3] + Bb, sigma_T=complex(sT),
+        dw_T=np.append(dw_rigid, dws), centroid=Zc, centroid_rate=dZc, inertia_inv=np.linalg.inv(inertia),
+        kirchhoff=kirchhoff, mass=m, polar_moment=J0, ws_closed=closed, ws_coeffs=coeffs,
+    )
+
+
+def _closed_shape_dw(shape: JoukowskiShape, coef, sigma):
+    """``dw_s/dsigma`` of the Kelly-lab closed form (as :func:`~.potential.shape_potential`)."""
+    A1, A2, A3 = coef
+    zp = shape.r_c * sigma
+    zc = shape.zeta_c
+    return shape.r_c * (-A1 / zp**2 - A2 / (zp + zc) ** 2 - A3 * zc / (zp * (zp + zc)))
+
+
+def _shape_w(model: FoilModel, d: ShapeData, sigma, derivative: bool):
+    """Unit shape-change potential (or its derivative) by the model's method, cached coefficients."""
+    if d.ws_closed is not None:
+        if derivative:
+            return _closed_shape_dw(d.shape, d.ws_closed, sigma)
+        A1, A2, A3 = d.ws_closed
+        zp = d.shape.r_c * sigma
+        zc = d.shape.zeta_c
+        return A1 / zp + A2 / (zp + zc) + A3 * np.log1p(zc / zp)
+    return laurent_eval(d.ws_coeffs, sigma, derivative)
 
 
 @dataclass(frozen=True)
@@ -303,16 +395,71 @@ def _vortex_impulse_sums(shape, sigma, gamma, rho):
     return np.array([gamma @ p.real, gamma @ p.imag, gamma @ l])
 
 
+class _AtVortices:
+    """Map quantities at the vortices, sharing ``zeta = zeta_c + r_c sigma`` and its powers.
+
+    The formulas are those of :class:`~headway.models.foil.geometry.JoukowskiShape`
+    (``map``, ``dmap``, ``d2map``, ``dmap_ds``), of
+    :func:`~headway.models.foil.potential.rigid_potentials` and of
+    :func:`~headway.models.foil.impulse.vortex_unit_impulses` (closed ``H``).
+    """
+
+    __slots__ = ("s", "zp", "izp", "izq", "a2", "ratio", "F")
+
+    def __init__(self, shape: JoukowskiShape, s: np.ndarray):
+        r, zc = shape.r_c, shape.zeta_c
+        self.s = s
+        self.zp = r * s
+        self.izp = 1.0 / self.zp
+        zq = self.zp + zc  # = zeta
+        self.izq = 1.0 / zq
+        self.a2 = shape.a**2
+        self.ratio = self.a2 * self.izq * self.izq  # a^2/zeta^2
+        self.F = zq + self.a2 * self.izq
+
+    def impulse_sums(self, shape: JoukowskiShape, gamma, rho):
+        """``sum_k Gamma_k [Re p_k, Im p_k, l_k]`` (relation (star))."""
+        r, zc, s = shape.r_c, shape.zeta_c, self.s
+        p = -1j * rho * r * (s - 1.0 / np.conj(s))
+        C = np.conj(zc) - shape.k * zc
+        G = r**2 * zc * self.izp + r**2 * self.a2 * self.izp * self.izq + self.a2 * C * self.izq
+        d0 = r**2 + abs(zc) ** 2 + shape.a**4 / (r**2 - abs(zc) ** 2)
+        l = -0.5 * rho * (np.abs(self.F) ** 2 - (d0 + 2.0 * np.real(G)))
+        return np.array([gamma @ p.real, gamma @ p.imag, gamma @ l])
+
+    def rigid_dw(self, shape: JoukowskiShape, U: complex, Omega: float):
+        """``u dw1 + v dw2 + Omega dw3`` (``d/dsigma``)."""
+        r, zc = shape.r_c, shape.zeta_c
+        C = np.conj(zc) - shape.k * zc
+        izp2 = self.izp * self.izp
+        izq2 = self.izq * self.izq
+        d1 = r**2 * izp2 - self.a2 * izq2
+        d2 = 1j * r**2 * izp2 + 1j * self.a2 * izq2
+        dG = (-(r**2) * zc * izp2 - r**2 * self.a2 * (2 * self.zp + zc) * (izp2 * izq2)
+              - self.a2 * C * izq2)
+        return r * (U.real * d1 + U.imag * d2 + Omega * (-1j * dG))
+
+
+def _solve_velocity(model: FoilModel, d: ShapeData, x0, theta, gamma, impulse, angular_impulse, camber_rate,
+                    vortex_sums):
+    P_lab = complex(impulse)
+    Pb = P_lab * np.exp(-1j * theta)
+    Lb = float(angular_impulse - np.imag(np.conj(complex(x0)) * P_lab))
+    rhs = np.array([Pb.real, Pb.imag, Lb])
+    if vortex_sums is not None:
+        rhs = rhs - vortex_sums
+    if camber_rate != 0:
+        rhs = rhs - camber_rate * d.shape_impulse
+    V = d.inertia_inv @ rhs
+    return complex(V[0], V[1]), float(V[2])
+
+
 def body_velocity_of(model: FoilModel, x0, theta, camber, sigma, gamma, impulse, angular_impulse,
                      camber_rate):
     """Relation (star): ``(U, Omega)`` for a configuration and camber rate."""
     d = model.data(camber)
-    Pb, Lb = impulse_to_body(impulse, angular_impulse, x0, theta)
-    rhs = np.array([Pb.real, Pb.imag, Lb]) - _vortex_impulse_sums(d.shape, sigma, gamma, model.rho)
-    if camber_rate != 0:
-        rhs = rhs - camber_rate * d.shape_impulse
-    V = np.linalg.solve(d.inertia, rhs)
-    return complex(V[0], V[1]), float(V[2])
+    sums = _AtVortices(d.shape, sigma).impulse_sums(d.shape, gamma, model.rho) if sigma.size else None
+    return _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate, sums)
 
 
 def body_dw(model: FoilModel, shape: JoukowskiShape, sigma, U, Omega, camber_rate):
@@ -346,19 +493,25 @@ def evaluate(model: FoilModel, state: FoilState, camber_rate: float) -> Rates:
 def _rates(model, x0, theta, camber, sigma, gamma, impulse, angular_impulse, camber_rate) -> Rates:
     d = model.data(camber)
     shape = d.shape
-    U, Omega = body_velocity_of(model, x0, theta, camber, sigma, gamma, impulse, angular_impulse, camber_rate)
     if sigma.size == 0:
+        U, Omega = _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate, None)
         e = np.zeros(0, complex)
         return Rates(U, Omega, camber_rate, e, e)
-    dW = body_dw(model, shape, sigma, U, Omega, camber_rate)
-    dW = dW + kernels.self_induced_dw(sigma, gamma, model.blob)
-    Fp = shape.dmap(sigma)
-    routh = 0.25j * gamma / np.pi * shape.d2map(sigma) / Fp
-    q = np.conj((dW + routh) / Fp)
-    Zk = shape.map(sigma)
-    rel = q - (U + 1j * Omega * Zk)
+    at = _AtVortices(shape, sigma)
+    U, Omega = _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate,
+                               at.impulse_sums(shape, gamma, model.rho))
+    dW = at.rigid_dw(shape, U, Omega)
     if camber_rate != 0:
-        rel = rel - camber_rate * shape.dmap_ds(sigma)
+        dW = dW + camber_rate * _shape_w(model, d, sigma, True)
+    dW = dW + kernels.self_induced_dw(sigma, gamma, model.blob)
+    one_minus = 1.0 - at.ratio
+    Fp = shape.r_c * one_minus
+    d2 = 2.0 * shape.r_c**2 * at.a2 * at.izq**3
+    routh = 0.25j * gamma / np.pi * d2 / Fp
+    q = np.conj((dW + routh) / Fp)
+    rel = q - (U + 1j * Omega * at.F)
+    if camber_rate != 0:
+        rel = rel - camber_rate * ((shape.dzeta_c + sigma * shape.dr_c) * one_minus + 2.0 * shape.a * shape.da * at.izq)
     return Rates(U, Omega, camber_rate, q, rel / Fp)
 
 
@@ -494,22 +647,17 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
     n = model.nodes
     rho = model.rho
     s, g = state.sigma, state.gamma
-    P_body = dipole_impulse(shape, U, Omega, camber_rate, s, g, rho=rho, n=max(n, 512))
-    nodes = circle_nodes(n)
-    w = rigid_potentials(shape, nodes)
-    W = U.real * w[0] + U.imag * w[1] + Omega * w[2]
-    if camber_rate != 0:
-        W = W + camber_rate * shape_potential(shape, nodes, method="fft", n=n)
-    L_fluid = boundary_impulse(shape, np.real(W), rho=rho)[2]
-    m = shape.mass(rho)
-    J0 = shape.polar_moment(rho, n)
-    L_body = J0 * Omega + m * np.imag(np.conj(d.centroid) * U)
+    P_body = _dipole_impulse(model, d, U, Omega, camber_rate, s, g, max(n, 512))
+    # Kirchhoff integral of the body-motion and shape potentials (linear in the velocities)
+    K = d.kirchhoff
+    L_fluid = K[2, 0] * U.real + K[2, 1] * U.imag + K[2, 2] * Omega + (K[2, 3] * camber_rate if camber_rate else 0.0)
+    m = d.mass
+    L_body = d.polar_moment * Omega + m * np.imag(np.conj(d.centroid) * U)
     if camber_rate != 0:
         if model.body_momentum == "exact":
             L_body += camber_rate * (m * np.imag(np.conj(d.centroid) * d.centroid_rate) + model.h_int)
         else:
-            L_body += camber_rate * d.shape_impulse[2] - camber_rate * boundary_impulse(
-                shape, np.real(shape_potential(shape, nodes, n=n)), rho=rho)[2]
+            L_body += camber_rate * d.shape_impulse[2] - camber_rate * K[2, 3]
     L_vort = 0.0
     if s.size:
         L_vort = -0.5 * rho * (g @ np.abs(shape.map(s)) ** 2)
@@ -519,7 +667,7 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
         nb = 1024
         far = np.log(np.abs(s)) * nb > 36.0
         if far.any():
-            nodes_b = circle_nodes(nb)
+            nodes_b = _nodes(nb)
             Zb = shape.map(nodes_b)
             dWv = kernels.induced_dw(nodes_b, s[far], g[far])
             gamma_dl = np.real(1j * nodes_b * dWv)  # tangential slip of the vortex flow, per d phi
@@ -528,3 +676,23 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
             H = harmonic_extension(shape, s[~far], method="series", n=n)
             L_vort += 0.5 * rho * (g[~far] @ H)
     return impulse_to_lab(P_body, float(L_body + L_fluid + L_vort), state.x0, state.theta)
+
+
+def _dipole_impulse(model: FoilModel, d: ShapeData, U, Omega, camber_rate, s, g, nq: int) -> complex:
+    """Linear impulse from the far-field dipole ``P = -2 pi rho A_1``, ``2 pi i A_1 = oint W dZ``.
+
+    As :func:`~headway.models.foil.impulse.dipole_impulse` (contour ``|sigma| = 1.5 max(1, |sigma_k|)``,
+    ``nq`` nodes), with the vortices' potential from the compiled
+    :func:`~headway.models.foil.kernels.induced_w` and the shape potential by the model's method.
+    """
+    shape = d.shape
+    R = 1.5 * max(1.0, float(np.max(np.abs(s), initial=1.0)))
+    sigma = R * _nodes(nq)
+    w = rigid_potentials(shape, sigma)
+    W = U.real * w[0] + U.imag * w[1] + Omega * w[2]
+    if camber_rate != 0:
+        W = W + camber_rate * _shape_w(model, d, sigma, False)
+    if s.size:
+        W = W + kernels.induced_w(sigma, s, g)
+    contour = 2 * np.pi * np.mean(W * shape.dmap(sigma) * 1j * sigma)  # oint W dZ
+    return complex(-2 * np.pi * model.rho * contour / (2j * np.pi))

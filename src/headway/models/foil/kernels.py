@@ -62,6 +62,7 @@ layout table in ``docs/performance.md``).
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
 import numpy as np
 from numba import njit, prange
@@ -79,6 +80,10 @@ __all__ = [
     "biot_savart",
     "biot_savart_numba",
     "biot_savart_numpy",
+    "induced_w",
+    "induced_w_numba",
+    "induced_w_numpy",
+    "default_backend",
 ]
 
 #: Targets per tile of the numba kernels (tile sizes from 128 to 1024 run within
@@ -106,6 +111,9 @@ _INV_2PI = 1.0 / (2.0 * math.pi)
 _NUMPY_BLOCK = 1 << 18  # pair-matrix entries per block of the numpy twins
 
 _BACKENDS = ("auto", "numpy", "numba", "numba-serial", "numba-parallel")
+
+# What ``backend="auto"`` means; changed only inside :func:`default_backend`.
+_AUTO = ["auto"]
 
 
 # --------------------------------------------------------------------------
@@ -370,10 +378,33 @@ def _split(z):
     return np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
 
 
+@contextmanager
+def default_backend(backend: str):
+    """Make ``backend="auto"`` mean ``backend`` for every public sum inside the block.
+
+    For benchmarks and comparisons of whole simulations on the numpy twins
+    (``"numpy"``) against the compiled kernels; the previous meaning is
+    restored on exit.  Not thread-safe (a module-level setting).
+
+    >>> with default_backend("numpy"):
+    ...     pass  # every ``backend="auto"`` call here runs the numpy twin
+    """
+    if backend not in _BACKENDS:
+        raise ValueError(f"backend must be one of {_BACKENDS}, got {backend!r}")
+    old = _AUTO[0]
+    _AUTO[0] = backend
+    try:
+        yield
+    finally:
+        _AUTO[0] = old
+
+
 def _backend(backend, npairs):
     """'numpy', 'serial' or 'parallel' for a public call with ``npairs`` pairs."""
     if backend not in _BACKENDS:
         raise ValueError(f"backend must be one of {_BACKENDS}, got {backend!r}")
+    if backend == "auto":
+        backend = _AUTO[0]
     if backend == "numpy" or (backend == "auto" and npairs < NUMBA_MIN_PAIRS):
         return "numpy"
     if backend == "numba-serial":
@@ -618,3 +649,90 @@ def biot_savart(z, gammas, delta=0.0, *, backend="auto"):
     if kind == "numpy":
         return biot_savart_numpy(z, gammas, delta)
     return biot_savart_numba(z, gammas, delta, parallel=kind == "parallel")
+
+
+# --------------------------------------------------------------------------
+# circle plane: complex potential of vortices and their images (diagnostics)
+# --------------------------------------------------------------------------
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _induced_w_serial(tx, ty, sx, sy, gam):  # pragma: no cover - compiled
+    # W = sum_j -(i c_j) log(d/e), d = t - sigma_j, e = t - 1/conj(sigma_j), c_j = Gamma_j/(2 pi):
+    # log(d/e) = log(|d|^2/|e|^2)/2 + i arg(d conj(e)), so Re W += c arg, Im W -= c log|d/e|.
+    nt = tx.size
+    wr = np.zeros(nt)
+    wi = np.zeros(nt)
+    for j in range(sx.size):
+        r2 = sx[j] * sx[j] + sy[j] * sy[j]
+        xm = sx[j] / r2
+        ym = sy[j] / r2
+        cj = gam[j] * _INV_2PI
+        for i in range(nt):
+            dx = tx[i] - sx[j]
+            dy = ty[i] - sy[j]
+            ex = tx[i] - xm
+            ey = ty[i] - ym
+            wr[i] += cj * math.atan2(dy * ex - dx * ey, dx * ex + dy * ey)
+            wi[i] -= 0.5 * cj * math.log((dx * dx + dy * dy) / (ex * ex + ey * ey))
+    return wr, wi
+
+
+def induced_w_numba(targets, sources, gammas):
+    """Compiled :func:`induced_w` (serial; the sum is a diagnostic on a few hundred targets)."""
+    t = np.asarray(targets, dtype=np.complex128)
+    shape = t.shape
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    tx, ty = _split(t.ravel())
+    sx, sy = _split(s)
+    wr, wi = _induced_w_serial(tx, ty, sx, sy, g)
+    return (wr + 1j * wi).reshape(shape)
+
+
+def induced_w_numpy(targets, sources, gammas):
+    """Numpy twin of :func:`induced_w`: the literal complex logarithm, in row blocks."""
+    t = np.asarray(targets, dtype=np.complex128)
+    shape = t.shape
+    t = t.ravel()
+    s = _as_points(sources, "sources")
+    g = _as_gammas(gammas, s.size)
+    image = 1.0 / np.conj(s)
+    out = np.zeros(t.size, dtype=np.complex128)
+    for r0, r1 in _blocks(t.size, s.size):
+        x = t[r0:r1, None]
+        out[r0:r1] = (-0.5j / np.pi) * (np.log((x - s[None, :]) / (x - image[None, :])) @ g)
+    return out.reshape(shape)
+
+
+def induced_w(targets, sources, gammas, *, backend="auto"):
+    """Complex potential of circle-plane vortices and their images at target points.
+
+    ``W(sigma) = sum_k -(i Gamma_k / 2 pi) log((sigma - sigma_k)/(sigma - 1/conj(sigma_k)))``,
+    principal logarithm of the ratio: the branch cut of each term is the segment
+    from the vortex to its image, so the sum is continuous (single-valued) on any
+    circle enclosing every vortex, e.g. the contour of a far-field dipole.
+    Points vortices only (no blob core).
+
+    Parameters
+    ----------
+    targets : complex or array_like of complex, any shape
+        Circle-plane points (not on a vortex-image segment).
+    sources : (N,) array_like of complex
+        Vortex positions, ``|sigma_k| > 1`` (not checked).
+    gammas : float or (N,) array_like of float
+        Circulations (length^2/time), positive counter-clockwise.
+    backend : {"auto", "numpy", "numba", "numba-serial", "numba-parallel"}, optional
+        ``"numpy"`` the twin; anything else (except an empty input) the serial
+        compiled sum.
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        ``W`` (length^2/time).
+    """
+    t = np.asarray(targets, dtype=np.complex128)
+    s = _as_points(sources, "sources")
+    if _backend(backend, t.size * s.size) == "numpy":
+        return induced_w_numpy(t, s, gammas)
+    return induced_w_numba(t, s, gammas)
