@@ -66,7 +66,7 @@ from ..models.foil.dynamics import (
 )
 from ..models.foil.geometry import KELLY_K, circle_nodes
 from ..models.foil.potential import potential_derivative
-from ..models.foil.shedding import make_placement, remove_absorbed, shed
+from ..models.foil.shedding import make_placement, merge_absorbed, remove_absorbed, shed
 from .result import Result
 
 __all__ = ["FoilNumerics", "DEFAULTS", "simulate_foil", "OUTPUT_VARIABLES"]
@@ -99,9 +99,11 @@ class FoilNumerics:
     shedding : release vortices or not
     shedding_interval : time between releases (None: ``dt``); a multiple of ``dt``
     placement : rule name (``"mason"``, ``"radial"``, ``"convective"``, ``"g"``, ``"mg"``)
-    t_final, dt, output_dt : run length, step, output sampling (a multiple of ``dt``)
+    t_final, dt, output_dt : end time, step, output sampling (a multiple of ``dt``)
     integrator : ``"rk4"`` or ``"rk2"`` (explicit midpoint)
-    removal_tol : vortices with ``|sigma| - 1 < removal_tol`` are removed
+    removal_tol : vortices with ``|sigma| - 1 < removal_tol`` reached the body
+    removal : what happens to them: ``"delete"`` (removed, with their image) or ``"merge"``
+        (merged into the newest vortex, see :func:`~headway.models.foil.shedding.merge_absorbed`)
     max_speed : the run stops as diverged when the centroid speed exceeds this at an output sample
         (the body origin itself moves fast while the camber changes, so it is not used)
     max_vortices : ... or when the wake holds more vortices than this
@@ -137,6 +139,7 @@ class FoilNumerics:
     output_dt: float = 0.05
     integrator: str = "rk4"
     removal_tol: float = 1e-5
+    removal: str = "delete"
     max_speed: float = 100.0
     max_vortices: int = 20000
     wake_output_dt: float | None = None
@@ -186,7 +189,8 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
                   max_speed: float = _D.max_speed, max_vortices: int = _D.max_vortices,
                   wake_output_dt: float | None = _D.wake_output_dt,
                   body_momentum: str = _D.body_momentum, h_int: float = _D.h_int, nodes: int = _D.nodes,
-                  shape_method: str = _D.shape_method, blob: float = _D.blob,
+                  shape_method: str = _D.shape_method, blob: float = _D.blob, removal: str = _D.removal,
+                  initial_state: FoilState | None = None,
                   progress: Callable[[float, float], None] | None = None) -> Result:
     """Simulate the free hydrofoil, shedding from its trailing edge, under a camber law.
 
@@ -197,6 +201,19 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     ``placement_params`` are keyword parameters of the placement rule (e.g.
     ``{"delta": 0.05}`` for ``"radial"``, ``{"seed": 1.2}`` for ``"mason"``).
     ``progress(t_done, t_final)`` is called after every output sample.
+
+    ``initial_state`` continues a run: a :class:`~headway.models.foil.dynamics.FoilState`
+    such as ``Result.final_state`` of a previous run (at a time ``t0`` that is a
+    multiple of ``dt``) replaces the start from ``theta, camber, u, v, omega``, and
+    the run goes on from ``t0`` to ``t_final`` (absolute times) on the same grid
+    of steps, releases and samples as one run from 0 would, so that a run split
+    at ``t0`` reproduces the unsplit one to round-off whatever the controls do
+    after ``t0`` (e.g. a gain step).  The foil, ``dt``, ``shedding_interval`` and
+    the placement rule must be those of the previous run (not checked); the
+    control law and its settings may differ.  The first sample (at ``t0``)
+    repeats the previous run's last one, except ``kutta_residual``, which is NaN
+    until the first release of the continued run.  ``Result.final_state`` is the
+    state at the last sample.
 
     Returns
     -------
@@ -216,6 +233,8 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         raise ValueError(f"dt and t_final must be > 0, got dt = {dt!r}, t_final = {t_final!r}")
     if not camber_max > 0:
         raise ValueError(f"camber_max must be > 0, got {camber_max!r}")
+    if removal not in ("delete", "merge"):
+        raise ValueError(f"removal must be 'delete' or 'merge', got {removal!r}")
     kp_s = _schedule(kp, "kp")
     hd_s = _schedule(heading, "heading")
     n_steps = _steps(t_final, dt, "t_final")
@@ -249,7 +268,17 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             return 0.0
         return rate
 
-    state = rest_state(model, theta=theta, camber=camber, u=u, v=v, omega=omega)
+    if initial_state is None:
+        state = rest_state(model, theta=theta, camber=camber, u=u, v=v, omega=omega)
+        n_start = 0
+    else:
+        if not isinstance(initial_state, FoilState):
+            raise ValueError(f"initial_state must be a FoilState (Result.final_state), got {type(initial_state)!r}")
+        state = initial_state
+        n_start = _steps(state.t, dt, "initial_state.t") if state.t != 0 else 0
+        if n_start >= n_steps:
+            raise ValueError(f"t_final = {t_final!r} must be later than initial_state.t = {state.t!r}")
+        state = state.with_(t=n_start * dt)
     breaks = sorted(set(kp_s.breakpoints(0.0, t_final) + hd_s.breakpoints(0.0, t_final)))
 
     rec = {name: [] for name in OUTPUT_VARIABLES}
@@ -379,9 +408,9 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         y = rk_step(st1, t_sat, tb, "hold")
         return to_state(st1, y, tb, bound)
 
-    n = 0
+    n = n_start
     try:
-        for n in range(n_steps):
+        for n in range(n_start, n_steps):
             t_n = n * dt
             if n % q_out == 0:
                 speed = record(state, n)
@@ -402,7 +431,10 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             for ta, tb in zip(edges, edges[1:]):
                 state = advance(state, ta, tb)
             state = state.with_(t=t_next)
-            state, gone = remove_absorbed(state, removal_tol)
+            if removal == "merge":
+                state, gone = merge_absorbed(model, state, removal_tol)
+            else:
+                state, gone = remove_absorbed(state, removal_tol)
             removed_log.extend(gone)
             if state.n_vortices > max_vortices:
                 raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
@@ -457,9 +489,9 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         offset=offset, amplitude=amplitude, frequency=frequency, phase=phase, shedding=bool(shedding),
         shedding_interval=interval, placement=placement, placement_params=dict(placement_params or {}),
         placement_rule=repr(rule), t_final=t_final, dt=dt, output_dt=output_dt, integrator=integrator,
-        removal_tol=removal_tol, max_speed=max_speed, max_vortices=max_vortices, wake_output_dt=wake_dt,
+        removal_tol=removal_tol, removal=removal, t_start=n_start * dt, max_speed=max_speed, max_vortices=max_vortices, wake_output_dt=wake_dt,
         body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
         n_shed=state.n_shed, wall_time_s=time.perf_counter() - wall0, status=status,
     )
     return Result(kind="foil", t=np.asarray(t_rec[:n_ok], dtype=float), series=series, attrs=params,
-                  status=status, reason=reason, extra=extra)
+                  status=status, reason=reason, extra=extra, final_state=state)
