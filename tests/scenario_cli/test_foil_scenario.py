@@ -72,7 +72,7 @@ def test_bundled_fig2_scenario_matches_the_contract():
 
 def test_turn_scenario_is_valid():
     sc = load_scenario(scenarios.path("foil-turn-180"))
-    assert sc.control.heading(5.0) == pytest.approx(np.pi)
+    assert sc.control.heading(20.0) - sc.control.heading(0.0) == pytest.approx(np.pi)
 
 
 def test_cli_runs_a_short_foil_scenario_and_animates_it(tmp_path):
