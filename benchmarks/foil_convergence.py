@@ -2,17 +2,19 @@
 
 Fig. 2 scenario (Kelly family, r_c = 1, k = 0.7391..., from rest, theta_d = 0.3,
 kp = 12, camber_max = 0.3, sign +1), RK4 with dt = shedding interval.  For every
-placement rule and interval the script records the final centroid speed, the
-mean centroid speed over the last third of the run, the heading history, the
-number of removed vortices and the wall time; it prints a Markdown table with
-Richardson estimates from the three finest intervals and, with ``--json``,
-writes the raw numbers.
+placement rule (and removal rule) and interval the script records the heading
+and centroid-speed histories (every 0.1), the number of removed vortices and the
+wall time.  The table reports the final (instantaneous) speed, the mean speed
+over the last ``--window`` time units, the largest heading gap to the next
+finer interval, and Richardson estimates (observed order, limit) from the three
+finest intervals, with the distance of the Delta t = 0.005 value from the limit
+(the acceptance criterion asks for < 3 %).  ``--json`` writes the raw results.
 
-    python benchmarks/foil_convergence.py --t-final 6 --json foil_convergence.json
-    python benchmarks/foil_convergence.py --intervals 0.00125 --placements mason mg --json fine.json
-    python benchmarks/foil_convergence.py --merge foil_convergence.json fine.json
+    python benchmarks/foil_convergence.py --t-final 20 --placements mason mg --json t20.json
+    python benchmarks/foil_convergence.py --t-final 20 --placements mason --removal merge --json merge.json
+    python benchmarks/foil_convergence.py --merge t20.json merge.json --window 2
 
-Run it with ``NUMBA_NUM_THREADS=1`` when several copies share the cores.
+Run one process per core with ``NUMBA_NUM_THREADS=1`` when several copies share the cores.
 """
 from __future__ import annotations
 
@@ -29,15 +31,15 @@ PLACEMENTS = ("mason", "radial", "convective", "mg")
 INTERVALS = (0.02, 0.01, 0.005, 0.0025)
 
 
-def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1) -> dict:
+def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1, removal: str = "delete") -> dict:
     t0 = time.perf_counter()
     r = simulate_foil(family="kelly", r_c=1.0, kp=12.0, heading=0.3, camber_max=0.3, sign=1,
                       placement=placement, shedding_interval=interval, dt=interval, t_final=t_final,
-                      output_dt=output_dt)
+                      output_dt=output_dt, removal=removal)
     wall = time.perf_counter() - t0
     t = r.t
     window = t >= t_final * 2 / 3
-    return dict(placement=placement, interval=interval, status=r.status, reason=r.reason,
+    return dict(placement=placement, removal=removal, interval=interval, status=r.status, reason=r.reason,
                 wall_s=wall, t=t.tolist(), theta=r["theta"].tolist(), speed=r["speed"].tolist(),
                 final_speed=r.final("speed"), mean_speed=float(np.mean(r["speed"][window])) if r.completed
                 else math.nan, final_theta=r.final("theta"), n_removed=int(r["n_removed"][-1]),
@@ -63,31 +65,56 @@ def heading_gap(a: dict, b: dict) -> float:
     return float(np.max(np.abs(np.asarray(a["theta"][:n]) - np.asarray(b["theta"][:n]))))
 
 
-def table(results: list[dict]) -> str:
-    lines = ["| placement | interval | status | final speed | mean speed (last third) | final theta | "
-             "max heading gap to next | removed | wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
+def metrics(r: dict, window: float) -> tuple[float, float]:
+    """Final (instantaneous) centroid speed and its mean over the last ``window`` time units."""
+    t, v = np.asarray(r["t"]), np.asarray(r["speed"])
+    if r["status"] != "completed" or t.size == 0:
+        return math.nan, math.nan
+    w = t >= t[-1] - window - 1e-9
+    return float(v[-1]), float(np.trapezoid(v[w], t[w]) / (t[w][-1] - t[w][0]))
+
+
+def _key(r: dict) -> str:
+    return r["placement"] + ("" if r.get("removal", "delete") == "delete" else f" ({r['removal']})")
+
+
+def table(results: list[dict], window: float = 2.0, default: float = 0.005) -> str:
+    # the latest result of each (rule, removal, interval) wins
+    latest = {}
+    for r in results:
+        latest[(_key(r), r["interval"])] = r
+    results = list(latest.values())
+    t_end = max(r["t"][-1] for r in results)
+    lines = [f"| placement | interval | final speed | mean speed [{t_end - window:g}, {t_end:g}] | final θ | "
+             "heading gap to next | removed | wall (s) |", "|---|---|---|---|---|---|---|---|"]
     summary = []
-    for pl in dict.fromkeys(r["placement"] for r in results):
-        rows = sorted([r for r in results if r["placement"] == pl], key=lambda r: -r["interval"])
+    for key in dict.fromkeys(_key(r) for r in results):
+        rows = sorted([r for r in results if _key(r) == key], key=lambda r: -r["interval"])
         for i, r in enumerate(rows):
+            fin, mean = metrics(r, window)
             gap = heading_gap(r, rows[i + 1]) if i + 1 < len(rows) else math.nan
-            lines.append(f"| {pl} | {r['interval']:g} | {r['status']} | {r['final_speed']:.4f} | "
-                         f"{r['mean_speed']:.4f} | {r['final_theta']:.4f} | {gap:.4f} | {r['n_removed']} | "
-                         f"{r['wall_s']:.1f} |")
+            lines.append(f"| {key} | {r['interval']:g} | {fin:.4f} | {mean:.4f} | {r['final_theta']:.4f} | "
+                         + ("—" if math.isnan(gap) else f"{gap:.4f}") + f" | {r['n_removed']} | {r['wall_s']:.0f} |")
         ok = [r for r in rows if r["status"] == "completed"]
         if len(ok) >= 3:
-            fin = [r["final_speed"] for r in ok]
-            mean = [r["mean_speed"] for r in ok]
-            p, lim = richardson(fin)
-            pm, limm = richardson(mean)
-            spread = (max(fin[-3:]) - min(fin[-3:])) / fin[-1] * 100
-            summary.append(f"| {pl} | {ok[-1]['interval']:g} | {p:.2f} | {lim:.4f} | {spread:.2f} % | "
-                           f"{pm:.2f} | {limm:.4f} |")
+            used = ", ".join(f"{r['interval']:g}" for r in ok[-3:])
+            cells = []
+            for k in (0, 1):
+                vals = [metrics(r, window)[k] for r in ok]
+                p, lim = richardson(vals)
+                dflt = [metrics(r, window)[k] for r in ok if abs(r["interval"] - default) < 1e-12]
+                if math.isnan(lim):
+                    diffs = ", ".join(f"{b - a:+.4f}" for a, b in zip(vals[-3:], vals[-2:]))
+                    cells += [f"— (differences {diffs})", "—", "—"]
+                else:
+                    off = f"{abs(dflt[0] - lim) / lim * 100:.1f} %" if dflt else "—"
+                    cells += [f"{p:.2f}", f"{lim:.4f}", off]
+            summary.append(f"| {key} | {used} | " + " | ".join(cells) + " |")
     out = "\n".join(lines)
     if summary:
-        out += ("\n\n| placement | finest interval | order (final speed) | Richardson limit | "
-                "spread of the 3 finest final speeds | order (mean speed) | limit (mean speed) |\n"
-                "|---|---|---|---|---|---|---|\n" + "\n".join(summary))
+        out += ("\n\n| placement | intervals | p (final) | limit (final) | Δt = 0.005 vs limit | "
+                "p (mean) | limit (mean) | Δt = 0.005 vs limit |\n|---|---|---|---|---|---|---|---|\n"
+                + "\n".join(summary))
     return out
 
 
@@ -96,6 +123,8 @@ def main(argv=None):
     ap.add_argument("--t-final", type=float, default=6.0)
     ap.add_argument("--placements", nargs="+", default=list(PLACEMENTS))
     ap.add_argument("--intervals", nargs="+", type=float, default=list(INTERVALS))
+    ap.add_argument("--removal", default="delete", choices=("delete", "merge"))
+    ap.add_argument("--window", type=float, default=2.0, help="mean speed over the last WINDOW time units")
     ap.add_argument("--json", default=None, help="write the raw results here")
     ap.add_argument("--merge", nargs="+", default=None,
                     help="do not run: print the table of these JSON result files together")
@@ -105,12 +134,12 @@ def main(argv=None):
         for name in args.merge:
             with open(name) as fh:
                 results.extend(json.load(fh))
-        print(table(results))
+        print(table(results, args.window))
         return
     results = []
     for pl in args.placements:
         for h in args.intervals:
-            r = run(pl, h, args.t_final)
+            r = run(pl, h, args.t_final, removal=args.removal)
             results.append(r)
             print(f"{pl:>10} {h:<7g} {r['status']:>9} final speed {r['final_speed']:.4f} "
                   f"theta {r['final_theta']:.4f} removed {r['n_removed']} wall {r['wall_s']:.1f} s", flush=True)
@@ -118,7 +147,7 @@ def main(argv=None):
                 with open(args.json, "w") as fh:
                     json.dump(results, fh)
     print()
-    print(table(results))
+    print(table(results, args.window))
 
 
 if __name__ == "__main__":

@@ -171,3 +171,50 @@ def test_saturation_instants_are_integration_boundaries():
         errs = [np.max(np.abs(run(dt)[name] - ref[name])) for dt in (0.04, 0.02, 0.01)]
         orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
         assert np.all(orders > 2.9), (name, errs, orders)
+
+
+def test_split_run_equals_unsplit_run_with_a_gain_step():
+    """A run continued from Result.final_state with another gain equals one run with a kp schedule."""
+    kw = dict(dt=0.02, output_dt=0.1)
+    whole = simulate_foil(t_final=1.4, kp=[[0.0, 12.0], [0.8, 4.0]], **kw)
+    first = simulate_foil(t_final=0.8, kp=12.0, **kw)
+    second = simulate_foil(t_final=1.4, kp=4.0, initial_state=first.final_state, **kw)
+    assert first.final_state.t == pytest.approx(0.8) and second.attrs["t_start"] == pytest.approx(0.8)
+    assert second.t[0] == pytest.approx(0.8) and second.t[-1] == pytest.approx(1.4)
+    k = np.searchsorted(whole.t, 0.8 - 1e-9)
+    assert np.allclose(whole.t[: k + 1], first.t) and np.allclose(whole.t[k:], second.t)
+    for name in OUTPUT_VARIABLES:
+        a, b = whole[name], np.concatenate([first[name], second[name][1:]])
+        if name == "kutta_residual":  # NaN until the continued run's first release
+            assert np.isnan(second[name][0]) and second[name][1] == pytest.approx(whole[name][k + 1], abs=1e-12)
+            continue
+        if name in ("kp",):
+            continue
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-13, err_msg=name)
+    assert np.array_equal(second["kp"], np.full(second.t.size, 4.0))
+    for name in ("vortex_x", "vortex_y", "vortex_gamma", "vortex_id"):
+        np.testing.assert_allclose(second[name], whole[name], rtol=1e-12, atol=1e-13, err_msg=name)
+    assert second.final_state.n_shed == whole.final_state.n_shed == 70
+    with pytest.raises(ValueError, match="initial_state"):
+        simulate_foil(t_final=0.8, initial_state=first.final_state, **kw)
+    with pytest.raises(ValueError, match="multiple"):
+        simulate_foil(t_final=1.0, initial_state=first.final_state.with_(t=0.81), **kw)
+
+
+def test_merge_removal_keeps_the_circulation_in_the_wake():
+    """The radial run that sweeps a vortex into the body, with removal="merge": the absorbed
+    circulation stays in the wake (delete: it returns to the body), invariants hold."""
+    kw = dict(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial")
+    dele = simulate_foil(**kw)
+    merge = simulate_foil(removal="merge", **kw)
+    assert merge.attrs["removal"] == "merge" and dele.attrs["removal"] == "delete"
+    n = merge["n_removed"][-1]
+    assert n >= 1 and merge["n_vortices"][-1] + n == 150 and merge["removed_t"].size == n
+    assert np.sum(merge["vortex_gamma"]) == pytest.approx(np.sum(merge["shed_gamma"]), abs=1e-12)
+    assert np.sum(dele["vortex_gamma"]) == pytest.approx(
+        np.sum(dele["shed_gamma"]) - np.sum(dele["removed_gamma"]), abs=1e-12)
+    assert np.max(np.abs(merge["circulation_total"])) < 1e-12
+    for name in ("impulse_x", "impulse_y", "angular_impulse"):
+        assert np.max(np.abs(merge[name])) < 1e-10, name
+    with pytest.raises(ValueError, match="removal"):
+        simulate_foil(t_final=0.1, removal="keep")

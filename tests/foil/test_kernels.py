@@ -274,3 +274,57 @@ def test_blob_in_circle_plane_reduces_to_point(backend):
     _assert_close(K.induced_dw(t, s, g, 0.0, backend=backend), K.induced_dw(t, s, g, backend=backend), 0)
     near = K.induced_dw(t, s, g, 1e-7, backend=backend)
     _assert_close(near, K.induced_dw(t, s, g, backend=backend), rtol=1e-9)
+
+
+# --------------------------------------------------------------------------
+# complex potential of vortices and images (far-field diagnostics)
+# --------------------------------------------------------------------------
+
+
+def test_induced_w_matches_numpy():
+    rng = np.random.default_rng(11)
+    s, g = _annulus(rng, 150), rng.normal(size=150)
+    t = 6.5 * np.exp(1j * TWO_PI * np.arange(64) / 64)
+    _assert_close(K.induced_w_numba(t, s, g), K.induced_w_numpy(t, s, g), rtol=1e-12)
+    _assert_close(K.induced_w(t, s, g, backend="numpy"), K.induced_w_numpy(t, s, g), rtol=0)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_induced_w_is_the_potential_of_induced_dw(backend):
+    """Central differences of W along x and along y both give dW/dsigma of the dW kernel."""
+    rng = np.random.default_rng(12)
+    s, g = _annulus(rng, 40), rng.normal(size=40)
+    t = 5.0 * np.exp(1j * TWO_PI * rng.random(16))
+    h = 1e-5
+    dx = (K.induced_w(t + h, s, g, backend=backend) - K.induced_w(t - h, s, g, backend=backend)) / (2 * h)
+    dy = (K.induced_w(t + 1j * h, s, g, backend=backend) - K.induced_w(t - 1j * h, s, g, backend=backend)) / (2j * h)
+    ref = K.induced_dw_numpy(t, s, g)
+    _assert_close(dx, ref, rtol=1e-8)
+    _assert_close(dy, ref, rtol=1e-8)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_induced_w_unit_circle_is_a_streamline(backend):
+    """On |sigma| = 1, |sigma - s|/|sigma - 1/conj(s)| = |s|: Im W = -sum Gamma log|s| / (2 pi)."""
+    rng = np.random.default_rng(13)
+    s, g = _annulus(rng, 25), rng.normal(size=25)
+    w = K.induced_w(np.exp(1j * TWO_PI * rng.random(30)), s, g, backend=backend)
+    assert np.allclose(w.imag, -(g @ np.log(np.abs(s))) / TWO_PI, rtol=0, atol=1e-13)
+
+
+def test_default_backend_switches_auto_and_restores():
+    rng = np.random.default_rng(14)
+    s, g = _annulus(rng, 300), rng.normal(size=300)
+    with K.default_backend("numpy"):
+        inside = K.self_induced_dw(s, g)
+        forced = K.self_induced_dw(s, g, backend="numba-serial")
+    assert np.array_equal(inside, K.self_induced_dw_numpy(s, g))
+    assert np.array_equal(forced, K.self_induced_dw_numba(s, g, parallel=False))  # explicit choice wins
+    assert np.array_equal(K.self_induced_dw(s, g), K.self_induced_dw_numba(s, g))
+    with pytest.raises(RuntimeError):
+        with K.default_backend("numpy"):
+            raise RuntimeError
+    assert K._AUTO[0] == "auto"
+    with pytest.raises(ValueError, match="backend"):
+        with K.default_backend("fortran"):
+            pass

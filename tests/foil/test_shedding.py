@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from headway.models.foil.dynamics import FoilModel, body_velocity_of, rest_state
-from headway.models.foil.impulse import body_velocity, dipole_impulse, impulse_to_body, kelvin_impulse
+from headway.models.foil.impulse import (
+    body_velocity,
+    dipole_impulse,
+    impulse_to_body,
+    kelvin_impulse,
+    vortex_unit_impulses,
+)
 from headway.models.foil.potential import potential_derivative
 from headway.models.foil.shedding import (
     PLACEMENTS,
@@ -19,6 +25,7 @@ from headway.models.foil.shedding import (
     kutta_residual,
     kutta_strength,
     make_placement,
+    merge_absorbed,
     remove_absorbed,
     shed,
 )
@@ -209,3 +216,37 @@ def test_removal_rule_logs_and_resolves_velocity():
     # nothing to remove: same object back
     same, none = remove_absorbed(out, tol=1e-5)
     assert same is out and none == []
+
+
+@pytest.mark.parametrize("model", MODELS, ids=["kelly", "fixed-a"])
+def test_merge_keeps_circulation_and_linear_impulse(model):
+    """A vortex at the body is merged into the newest one: circulation and the linear vortex impulse
+    (from the unit impulses p_k of the impulse module) are kept, so the body-velocity jump is
+    M^{-1} [0, 0, dL] with dL the (small) change of the vortex angular impulse, nothing else."""
+    st = busy_state(model).with_(t=0.5)
+    touching = st.sigma[0] / abs(st.sigma[0]) * (1 + 1e-6)
+    st = st.with_(sigma=np.array([touching, st.sigma[1], st.sigma[2]]))
+    out, log = merge_absorbed(model, st, tol=1e-5)
+    assert out.n_vortices == 2 and out.n_removed == 1 and np.array_equal(out.ids, [1, 2])
+    assert len(log) == 1 and log[0].id == 0 and log[0].into == 2 and log[0].gamma == st.gamma[0]
+    assert out.gamma.sum() == pytest.approx(st.gamma.sum(), abs=1e-15)
+    assert out.gamma[-1] == pytest.approx(st.gamma[0] + st.gamma[2], abs=1e-15)
+    assert abs(out.sigma[-1]) > 1.0
+    shape = model.data(st.camber).shape
+    p0, l0 = vortex_unit_impulses(shape, st.sigma)
+    p1, l1 = vortex_unit_impulses(shape, out.sigma)
+    assert abs(out.gamma @ p1 - st.gamma @ p0) < 1e-14
+    assert out.impulse == st.impulse and out.angular_impulse == st.angular_impulse
+    U0, Om0 = body_velocity_of(model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse,
+                               st.angular_impulse, 0.0)
+    U1, Om1 = body_velocity_of(model, out.x0, out.theta, out.camber, out.sigma, out.gamma, out.impulse,
+                               out.angular_impulse, 0.0)
+    dL = float(st.gamma @ l0 - out.gamma @ l1)
+    V = np.linalg.solve(model.data(st.camber).inertia, [0.0, 0.0, dL])
+    np.testing.assert_allclose([(U1 - U0).real, (U1 - U0).imag, Om1 - Om0], V, rtol=1e-9, atol=1e-14)
+    # nothing to merge: same object back; every vortex absorbed: deleted instead
+    same, none = merge_absorbed(model, out, tol=1e-5)
+    assert same is out and none == []
+    lone = st.with_(sigma=st.sigma[:1], gamma=st.gamma[:1], ids=st.ids[:1])
+    gone, log = merge_absorbed(model, lone, tol=1e-5)
+    assert gone.n_vortices == 0 and log[0].into == -1

@@ -4,9 +4,12 @@ Each step of length ``dt`` runs from ``t_n = n dt``.  When ``n`` is a multiple
 of ``shedding_interval / dt`` a vortex is released first (Kutta condition with
 the impulse-preserving jump, :mod:`headway.models.foil.shedding`); then the
 smooth system is advanced with RK4 (or RK2), the body velocity from relation
-(star) at every stage; then the vortices that reached the body are removed.
-Events and schedule breakpoints are boundaries of integration, never hidden
-inside the right-hand side.
+(star) at every stage; then the vortices that reached the body are removed
+(``removal="delete"``) or merged into the newest vortex (``removal="merge"``,
+:func:`~headway.models.foil.shedding.merge_absorbed`).  Events and schedule
+breakpoints are boundaries of integration, never hidden inside the right-hand
+side.  A run can be continued from the ``final_state`` of its Result
+(``initial_state=``) on the same grid of steps, releases and samples.
 
 Controller (camber rate ``ds/dt``, length/time):
 
@@ -39,7 +42,7 @@ Extra arrays: the final wake ``vortex_x, vortex_y, vortex_gamma, vortex_id`` on
 ``(t_wake, vortex_slot)`` with ``t_wake`` every ``wake_output_dt``, slots in
 order of birth, NaN (id -1) padding; the release log ``shed_t, shed_gamma,
 shed_residual`` on ``event``; the removal log ``removed_t, removed_gamma,
-removed_id`` on ``removed``.
+removed_id`` on ``removed`` (merged vortices count as removed).
 """
 
 from __future__ import annotations

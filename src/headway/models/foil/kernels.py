@@ -312,6 +312,116 @@ def _self_induced_dw_serial(sx, sy, gam, delta, tile):  # pragma: no cover - com
     return ur, ui
 
 
+# Pair-symmetric self-induced sum.  For vortices i, j with d = s_i - s_j and
+# D = s_i conj(s_j) - 1 (so that s_i - 1/conj(s_j) = D/conj(s_j) and D_ji = conj(D_ij)), one
+# reciprocal s = 1/(p q), p = |d|^2 + delta^2, q = |D|^2 serves both directions and both terms:
+#   to i:  -(i c_j) conj(d)/p + (i c_j) conj(E)/q,   E = s_j D = |s_j|^2 s_i - s_j
+#   to j:  +(i c_i) conj(d)/p + (i c_i) F/q,         F = conj(s_i) D = |s_i|^2 conj(s_j) - conj(s_i)
+# Each unordered pair is visited once.  The row of target tile I (its own triangle and every
+# later tile) accumulates into its own partial arrays, which are summed in tile order at the
+# end: the result does not depend on the thread count, and the serial and parallel drivers
+# agree bitwise.  ``reassoc`` lets the per-source sum over the tile's targets vectorise; it
+# changes the rounding (not the meaning) of the sum against the plain kernel.
+
+
+@njit(fastmath={"reassoc", "nsz", "contract"}, error_model="numpy", cache=True)
+def _tile_sym(X, Y, RR, CC, R, Im, sx, sy, r2, c, d2, R2, I2):  # pragma: no cover - compiled
+    m = X.size
+    for j in range(sx.size):
+        xj = sx[j]
+        yj = sy[j]
+        rj = r2[j]
+        cj = c[j]
+        accr = 0.0
+        acci = 0.0
+        for i in range(m):
+            xi = X[i]
+            yi = Y[i]
+            dx = xi - xj
+            dy = yi - yj
+            Dx = xi * xj + yi * yj - 1.0
+            Dy = yi * xj - xi * yj
+            p = dx * dx + dy * dy + d2
+            q = Dx * Dx + Dy * Dy
+            s = 1.0 / (p * q)
+            a = s * q  # 1/p (direct)
+            b = s * p  # 1/q (image)
+            Ex = rj * xi - xj
+            Ey = rj * yi - yj
+            Fx = RR[i] * xj - xi
+            Fy = yi - RR[i] * yj
+            R[i] += cj * (b * Ey - a * dy)
+            Im[i] += cj * (b * Ex - a * dx)
+            accr += CC[i] * (a * dy - b * Fy)
+            acci += CC[i] * (a * dx + b * Fx)
+        R2[j] += accr
+        I2[j] += acci
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _sym_row(I, tile, sx, sy, r2, c, d2, PR, PI):  # pragma: no cover - compiled
+    n = sx.size
+    i0 = I * tile
+    i1 = min(i0 + tile, n)
+    R = PR[I]
+    Im = PI[I]
+    for i in range(i0, i1 - 1):  # the tile's own triangle, row by row
+        _tile_sym(sx[i:i + 1], sy[i:i + 1], r2[i:i + 1], c[i:i + 1], R[i:i + 1], Im[i:i + 1],
+                  sx[i + 1:i1], sy[i + 1:i1], r2[i + 1:i1], c[i + 1:i1], d2, R[i + 1:i1], Im[i + 1:i1])
+    if i1 < n:  # against every later vortex
+        _tile_sym(sx[i0:i1], sy[i0:i1], r2[i0:i1], c[i0:i1], R[i0:i1], Im[i0:i1],
+                  sx[i1:], sy[i1:], r2[i1:], c[i1:], d2, R[i1:], Im[i1:])
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _sym_setup(sx, sy, gam, tile):  # pragma: no cover - compiled
+    n = sx.size
+    r2 = np.empty(n)
+    c = np.empty(n)
+    for k in range(n):
+        r2[k] = sx[k] * sx[k] + sy[k] * sy[k]
+        c[k] = gam[k] * _INV_2PI
+    nt = (n + tile - 1) // tile
+    return r2, c, nt, np.zeros((nt, n)), np.zeros((nt, n))
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _sym_finish(sx, sy, r2, c, PR, PI):  # pragma: no cover - compiled
+    n = sx.size
+    ur = np.zeros(n)
+    ui = np.zeros(n)
+    for I in range(PR.shape[0]):
+        for k in range(n):
+            ur[k] += PR[I, k]
+            ui[k] += PI[I, k]
+    for k in range(n):  # each vortex's own image: (i c_k) conj(s_k)/(|s_k|^2 - 1)
+        w = c[k] / (r2[k] - 1.0)
+        ur[k] += w * sy[k]
+        ui[k] += w * sx[k]
+    return ur, ui
+
+
+@njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
+def _self_induced_dw_sym_parallel(sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    r2, c, nt, PR, PI = _sym_setup(sx, sy, gam, tile)
+    # rows b and nt-1-b together: equal work per iteration (row I has nt - I tiles)
+    for b in prange((nt + 1) // 2):
+        _sym_row(b, tile, sx, sy, r2, c, delta * delta, PR, PI)
+        if nt - 1 - b != b:
+            _sym_row(nt - 1 - b, tile, sx, sy, r2, c, delta * delta, PR, PI)
+    return _sym_finish(sx, sy, r2, c, PR, PI)
+
+
+@njit(fastmath=False, error_model="numpy", cache=True)
+def _self_induced_dw_sym_serial(sx, sy, gam, delta, tile):  # pragma: no cover - compiled
+    r2, c, nt, PR, PI = _sym_setup(sx, sy, gam, tile)
+    for b in range((nt + 1) // 2):
+        _sym_row(b, tile, sx, sy, r2, c, delta * delta, PR, PI)
+        if nt - 1 - b != b:
+            _sym_row(nt - 1 - b, tile, sx, sy, r2, c, delta * delta, PR, PI)
+    return _sym_finish(sx, sy, r2, c, PR, PI)
+
+
 @njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
 def _biot_savart_parallel(zx, zy, gam, delta, tile):  # pragma: no cover - compiled
     """Free vortices, no body, at each vortex (self excluded); returns (Re, Im) of u - i v."""
@@ -516,12 +626,23 @@ def induced_dw(targets, sources, gammas, delta=0.0, *, backend="auto"):
 # --------------------------------------------------------------------------
 
 
-def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=None):
-    """Compiled :func:`self_induced_dw`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`."""
+def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=None, symmetric=True):
+    """Compiled :func:`self_induced_dw`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`.
+
+    ``symmetric=True`` (default) visits each unordered pair once (one division for
+    both directions and both terms, about 1.3-1.5x faster from a few thousand
+    vortices on); ``False`` runs the plain tiled kernel over ordered pairs.  The two
+    agree to round-off; each gives the same bits serial or parallel, whatever the
+    thread count.
+    """
     s = _as_points(sources, "sources")
     g = _as_gammas(gammas, s.size)
     sx, sy = _split(s)
-    kernel = _self_induced_dw_parallel if _parallel(parallel, s.size * s.size) else _self_induced_dw_serial
+    par = _parallel(parallel, s.size * s.size)
+    if symmetric:
+        kernel = _self_induced_dw_sym_parallel if par else _self_induced_dw_sym_serial
+    else:
+        kernel = _self_induced_dw_parallel if par else _self_induced_dw_serial
     ur, ui = kernel(sx, sy, g, _check_delta(delta), _check_tile(tile))
     return ur + 1j * ui
 

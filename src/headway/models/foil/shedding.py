@@ -44,6 +44,7 @@ __all__ = [
     "shed",
     "Removal",
     "remove_absorbed",
+    "merge_absorbed",
 ]
 
 
@@ -479,12 +480,16 @@ def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, inte
 
 
 class Removal(NamedTuple):
-    """A vortex that reached the body: time, strength, birth index, circle-plane position."""
+    """A vortex that reached the body: time, strength, birth index, circle-plane position.
+
+    ``into`` is the birth index of the vortex it was merged into (-1: deleted).
+    """
 
     t: float
     gamma: float
     id: int
     sigma: complex
+    into: int = -1
 
 
 def remove_absorbed(state: FoilState, tol: float = 1e-5):
@@ -513,4 +518,70 @@ def remove_absorbed(state: FoilState, tol: float = 1e-5):
            for g, i, s in zip(state.gamma[bad], state.ids[bad], state.sigma[bad])]
     keep = ~bad
     return state.with_(sigma=state.sigma[keep], gamma=state.gamma[keep], ids=state.ids[keep],
+                       n_removed=state.n_removed + int(bad.sum())), log
+
+
+def merge_absorbed(model: FoilModel, state: FoilState, tol: float = 1e-5):
+    """Merge the vortices with ``|sigma| - 1 < tol`` into the newest other vortex.
+
+    Instead of disappearing (:func:`remove_absorbed`), the circulation of a
+    vortex that reached the body is added to the most recently shed vortex
+    still in the fluid, which moves so that the pair's linear impulse is kept:
+    with ``p(sigma) = -i rho r_c (sigma - 1/conj(sigma))`` (impulse per unit
+    circulation of a vortex, its image and bound sheet, body axes),
+
+        Gamma_m = Gamma_n + sum_b Gamma_b,   Gamma_m p(sigma_m) = Gamma_n p(sigma_n) + sum_b Gamma_b p(sigma_b),
+
+    solved in closed form: ``sigma_m - 1/conj(sigma_m) = Q`` gives
+    ``sigma_m = R exp(i arg Q)``, ``R = (|Q| + sqrt(|Q|^2 + 4))/2 > 1`` (always in
+    the fluid).  Circulation of the wake and of the body and the linear vortex
+    impulse (hence the body's linear velocity) are unchanged; the vortex
+    angular impulse changes by a small amount that relation (star) hands to the
+    body, so the conserved total impulse of the state stays exact.  The merged
+    vortex keeps the newest vortex's birth index, so Mason-type placements go on
+    from it.  When no other vortex is left, or the merged circulation vanishes,
+    the vortices are deleted as in :func:`remove_absorbed`.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    tol : float
+        Distance from the unit circle in the circle plane.
+
+    Returns
+    -------
+    FoilState
+        ``n_removed`` counts the merged vortices.
+    list of Removal
+        With ``into`` the birth index of the vortex each one was merged into.
+    """
+    if state.sigma.size == 0:
+        return state, []
+    bad = ~(np.abs(state.sigma) - 1.0 >= tol)
+    if not bad.any():
+        return state, []
+    keep = np.flatnonzero(~bad)
+    ok_gamma = np.isfinite(state.gamma[bad]).all() and np.isfinite(state.sigma[bad]).all()
+    if keep.size == 0 or not ok_gamma:
+        return remove_absorbed(state, tol)
+    j = int(keep[-1])  # newest vortex in the fluid (vortices are stored in order of birth)
+    sb, gb = state.sigma[bad], state.gamma[bad]
+    g_m = float(state.gamma[j] + gb.sum())
+    if g_m == 0.0 or abs(g_m) < 1e-12 * (abs(state.gamma[j]) + np.abs(gb).sum()):
+        return remove_absorbed(state, tol)
+
+    def lever(z):
+        return z - 1.0 / np.conj(z)
+
+    Q = complex((state.gamma[j] * lever(state.sigma[j]) + gb @ lever(sb)) / g_m)
+    R = 0.5 * (abs(Q) + math.sqrt(abs(Q) ** 2 + 4.0))
+    sigma_m = R * np.exp(1j * np.angle(Q)) if Q != 0 else state.sigma[j] / abs(state.sigma[j])
+    sigma = state.sigma.copy()
+    gamma = state.gamma.copy()
+    sigma[j], gamma[j] = sigma_m, g_m
+    into = int(state.ids[j])
+    log = [Removal(state.t, float(g), int(i), complex(s), into) for g, i, s in zip(gb, state.ids[bad], sb)]
+    mask = ~bad
+    return state.with_(sigma=sigma[mask], gamma=gamma[mask], ids=state.ids[mask],
                        n_removed=state.n_removed + int(bad.sum())), log
