@@ -9,10 +9,13 @@ matplotlib.use("Agg")
 
 def test_readme_python_example_runs(tmp_path, monkeypatch):
     text = (Path(__file__).parents[1] / "README.md").read_text()
-    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) >= 2
     monkeypatch.chdir(tmp_path)
     ns = {}
-    exec(compile(block, "README.md", "exec"), ns)
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), ns)
+    assert ns["foil"].status == "completed" and int(ns["foil"].final("n_vortices")) + int(ns["foil"].final("n_removed")) == 100
     res = ns["res"]
     assert res.status == "completed"
     assert (tmp_path / "cart.nc").stat().st_size > 0

@@ -180,7 +180,10 @@ class _UsageError(Exception):
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="headway", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="headway",
+        description="Simulate and steer single-input planar vehicles: the cart with a moving mass and the "
+                    "shedding hydrofoil. Bad input exits with status 2 and writes nothing.")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command")
 
