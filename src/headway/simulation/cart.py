@@ -188,6 +188,21 @@ def judicious_offset(
     repeated with T doubled until two successive roots agree within ``tol`` (independent of the
     run's own ``t_final``). The control schedules are used as given (their last values hold
     beyond their last breakpoint).
+
+    Parameters
+    ----------
+    p : CartParameters
+    init : CartInitial
+        Initial state (its ``c`` is ignored; ``c_dot`` should be 0 for the symmetry to hold).
+    control : Proportional
+    numerics : CartNumerics, optional
+        Tolerances (at most 1e-10 relative is used).
+    tol : float
+        Convergence tolerance on c(0) between successive horizons (L).
+    horizon : float, optional
+        First horizon T (default: 40 periods of the linearised heading oscillation).
+    max_horizon : float
+        Give up (``converged = False``) past this horizon.
     """
     if not isinstance(control, Proportional):
         raise ValueError("the judicious offset is defined for the proportional law only")
@@ -246,6 +261,19 @@ def simulate_cart(
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Simulate the cart and return a :class:`~headway.simulation.result.Result`.
+
+    Parameters
+    ----------
+    params : CartParameters
+        Physical parameters (a, b, M, J, m).
+    initial : CartInitial
+        Initial position, heading, velocities and mass offset (``c = "auto"``: judicious offset).
+    control : Proportional, PID, Prescribed or NoControl
+        The law driving the mass (see :mod:`headway.control.laws`).
+    numerics : CartNumerics, optional
+        Run length, output sampling, tolerances, divergence limit.
+    progress : callable, optional
+        Called with the model time reached after each output sample.
 
     Output variables (on ``t``): ``x``, ``y``, ``theta``, ``theta_desired``, ``kp``, ``u`` (forward
     speed of the cart's centre of mass), ``omega`` (theta'), ``c``, ``c_dot``, ``p1``, ``p2``,
