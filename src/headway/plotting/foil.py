@@ -105,20 +105,64 @@ def _fig2_kwargs(**over):
     return kw
 
 
+_RUNS: dict = {}
+
+
+def _simulate(progress, **kw):
+    """simulate_foil with memoisation, so that figures sharing a run compute it once."""
+    from ..simulation.foil import simulate_foil
+
+    key = repr(sorted((k, repr(v)) for k, v in kw.items() if k != "initial_state")) + repr(
+        id(kw.get("initial_state")))
+    if key not in _RUNS:
+        cb = (lambda t, T: progress(t)) if progress else None
+        _RUNS[key] = simulate_foil(**kw, progress=cb)
+    return _RUNS[key]
+
+
+def _join(head, tail):
+    """One result from a run and its continuation (the tail repeats the head's last sample)."""
+    from ..simulation.result import Result
+
+    series = {k: np.concatenate([head.series[k], tail.series[k][1:]]) for k in tail.series}
+    return Result(tail.kind, np.concatenate([head.t, tail.t[1:]]), series, dict(tail.attrs),
+                  tail.status if head.completed else head.status, tail.reason or head.reason, tail.extra,
+                  tail.final_state)
+
+
+def _gain_step_runs(progress, overrides, kp0, t_step, t_final, gains_after):
+    """The common start at kp0 up to t_step, and its continuations at each gain (kp0 included)."""
+    kw = _fig2_kwargs(**{"kp": kp0, "t_final": t_step, "wake_output_dt": 0.2, **(overrides or {})})
+    head = _simulate(progress, **kw)
+    out = {}
+    for kp1 in dict.fromkeys((kp0, *gains_after)):
+        if not head.completed:
+            out[kp1] = head
+            continue
+        tail = _simulate(progress, **{**kw, "kp": kp1, "t_final": t_final, "initial_state": head.final_state})
+        out[kp1] = _join(head, tail)
+    return head, out
+
+
 def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
-         gains: tuple[float, float] = (12.0, 4.0), overrides: dict | None = None):
+         gains: tuple[float, float] = (12.0, 4.0), overrides: dict | None = None, t_split: float = 8.0):
     """Fig. 2: the foil with its wake, heading against time, speed against time for two gains.
 
     ``overrides`` are keyword arguments of ``simulate_foil`` replacing the bundled scenario's
-    (e.g. a coarser ``dt`` and ``shedding_interval`` for a quick look).
+    (e.g. a coarser ``dt`` and ``shedding_interval`` for a quick look). The first gain's run is
+    computed as a start up to ``t_split`` and its continuation, which Fig. 5 shares (a split run
+    equals the unsplit one to round-off).
     """
     import matplotlib.pyplot as plt
 
-    from ..simulation.foil import simulate_foil
     from .figures import FigureOutput
 
-    cb = (lambda t, T: progress(t)) if progress else None
-    runs = [simulate_foil(**_fig2_kwargs(kp=kp, t_final=t_final, **(overrides or {})), progress=cb) for kp in gains]
+    if t_split < t_final:
+        first = _gain_step_runs(progress, overrides, gains[0], t_split, t_final, ())[1][gains[0]]
+    else:
+        first = _simulate(progress, **_fig2_kwargs(kp=gains[0], t_final=t_final, **(overrides or {})))
+    runs = [first] + [_simulate(progress, **_fig2_kwargs(kp=kp, t_final=t_final, **(overrides or {})))
+                                for kp in gains[1:]]
     fig = plt.figure(figsize=(12, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
     ax_w = fig.add_subplot(gs[:, 0])
@@ -149,26 +193,23 @@ def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
 
 def fig5(out_dir, progress: Callable | None = None, *, t_step: float = 8.0, t_final: float = 20.0,
          gains_after: tuple[float, float] = (1.0, 4.0), kp0: float = 12.0, overrides: dict | None = None):
-    """Fig. 5: deceleration without turning after the gain steps from 12 to 1 and from 12 to 4."""
+    """Fig. 5: deceleration without turning after the gain steps from 12 to 1 and from 12 to 4.
+
+    The start (kp0 up to ``t_step``) is the Fig. 2 run's, computed once and continued with each gain.
+    """
     import matplotlib.pyplot as plt
 
-    from ..simulation.foil import simulate_foil
     from .figures import FigureOutput
 
-    cb = (lambda t, T: progress(t)) if progress else None
-    runs = []
-    for kp1 in gains_after:
-        kw = _fig2_kwargs(kp=[[0.0, kp0], [t_step, kp1]], t_final=t_final, wake_output_dt=0.25)
-        kw.update(overrides or {})
-        runs.append(simulate_foil(**kw, progress=cb))
+    head, split = _gain_step_runs(progress, overrides, kp0, t_step, t_final, gains_after)
+    runs = [split[k] for k in gains_after]
     fig = plt.figure(figsize=(12, 7), constrained_layout=True)
     gs = fig.add_gridspec(2, 2)
-    ds = runs[0].to_xarray()
     ax_b = fig.add_subplot(gs[0, 0])
-    plot_snapshot(ds, ax_b, time=t_step, window=10.0)
+    plot_snapshot(head.to_xarray(), ax_b, window=10.0)
     ax_b.set_title(f"$k_p$ = {kp0:g}, just before the step (t = {t_step:g}): pumping gait", fontsize=9)
     ax_a = fig.add_subplot(gs[1, 0])
-    plot_snapshot(ds, ax_a, window=10.0)
+    plot_snapshot(runs[0].to_xarray(), ax_a, window=10.0)
     ax_a.set_title(f"after the step to $k_p$ = {gains_after[0]:g} (t = {runs[0].t[-1]:g}): cruising gait", fontsize=9)
     lines = []
     for row, (kp1, r) in enumerate(zip(gains_after, runs)):
