@@ -439,6 +439,10 @@ def _previous(model: FoilModel, state: FoilState):
     return complex(model.data(state.camber).shape.map(state.sigma[-1]))
 
 
+#: Strengths below this (length^2/time) are not released: the flow at the edge is already smooth.
+_NO_SHEDDING = 1e-14
+
+
 def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, interval: float):
     """Release one vortex at the trailing edge (outside any ODE right-hand side).
 
@@ -461,7 +465,7 @@ def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, inte
     Returns
     -------
     FoilState
-        With the new vortex last.
+        With the new vortex last (unchanged when the Kutta strength is zero: nothing to shed).
     ShedEvent
     """
     ctx = PlacementContext(model, state, camber_rate, interval, _previous(model, state))
@@ -469,6 +473,10 @@ def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, inte
     if not _in_fluid(sigma_new):
         raise FloatingPointError(f"release point {sigma_new!r} is not in the fluid")
     sol = kutta_strength(model, state, camber_rate, sigma_new)
+    if abs(sol.gamma) < _NO_SHEDDING:
+        # the Kutta condition already holds (e.g. a foil at rest that does not move its shape):
+        # a zero-strength vortex would only sit at the edge, and the next ones would pile onto it
+        return state, ShedEvent(state.t, sigma_new, 0.0, 0.0, 0.0, kutta_residual(model, state, camber_rate))
     new = state.with_(
         sigma=np.append(state.sigma, sigma_new),
         gamma=np.append(state.gamma, sol.gamma),
