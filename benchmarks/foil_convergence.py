@@ -12,6 +12,8 @@ finest intervals, with the distance of the Delta t = 0.005 value from the limit
 
     python benchmarks/foil_convergence.py --t-final 20 --placements mason mg --json t20.json
     python benchmarks/foil_convergence.py --t-final 20 --placements mason --removal merge --json merge.json
+    python benchmarks/foil_convergence.py --t-final 20 --placements mason --intervals 0.005 \
+        --theta0 1e-12 2e-12 3e-12 --json noise.json       # round-off-sensitivity ensemble
     python benchmarks/foil_convergence.py --merge t20.json merge.json --window 2
 
 Run one process per core with ``NUMBA_NUM_THREADS=1`` when several copies share the cores.
@@ -31,18 +33,21 @@ PLACEMENTS = ("mason", "radial", "convective", "mg")
 INTERVALS = (0.02, 0.01, 0.005, 0.0025)
 
 
-def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1, removal: str = "delete") -> dict:
+def run(placement: str, interval: float, t_final: float, output_dt: float = 0.1, removal: str = "delete",
+        theta0: float = 0.0) -> dict:
     t0 = time.perf_counter()
-    r = simulate_foil(family="kelly", r_c=1.0, kp=12.0, heading=0.3, camber_max=0.3, sign=1,
+    r = simulate_foil(family="kelly", r_c=1.0, kp=12.0, heading=0.3, camber_max=0.3, sign=1, theta=theta0,
                       placement=placement, shedding_interval=interval, dt=interval, t_final=t_final,
                       output_dt=output_dt, removal=removal)
     wall = time.perf_counter() - t0
     t = r.t
     window = t >= t_final * 2 / 3
-    return dict(placement=placement, removal=removal, interval=interval, status=r.status, reason=r.reason,
+    return dict(placement=placement, removal=removal, theta0=theta0, interval=interval, status=r.status,
+                reason=r.reason,
                 wall_s=wall, t=t.tolist(), theta=r["theta"].tolist(), speed=r["speed"].tolist(),
                 final_speed=r.final("speed"), mean_speed=float(np.mean(r["speed"][window])) if r.completed
                 else math.nan, final_theta=r.final("theta"), n_removed=int(r["n_removed"][-1]),
+                removed_t=r["removed_t"].tolist(), removed_gamma=r["removed_gamma"].tolist(),
                 n_vortices=int(r["n_vortices"][-1]))
 
 
@@ -75,7 +80,8 @@ def metrics(r: dict, window: float) -> tuple[float, float]:
 
 
 def _key(r: dict) -> str:
-    return r["placement"] + ("" if r.get("removal", "delete") == "delete" else f" ({r['removal']})")
+    key = r["placement"] + ("" if r.get("removal", "delete") == "delete" else f" ({r['removal']})")
+    return key + (f" θ0 = {r['theta0']:g}" if r.get("theta0", 0.0) else "")
 
 
 def table(results: list[dict], window: float = 2.0, default: float = 0.005) -> str:
@@ -85,7 +91,7 @@ def table(results: list[dict], window: float = 2.0, default: float = 0.005) -> s
         latest[(_key(r), r["interval"])] = r
     results = list(latest.values())
     t_end = max(r["t"][-1] for r in results)
-    lines = [f"| placement | interval | final speed | mean speed [{t_end - window:g}, {t_end:g}] | final θ | "
+    lines = [f"| placement | interval | final speed | mean speed [{max(t_end - window, 0):g}, {t_end:g}] | final θ | "
              "heading gap to next | removed | wall (s) |", "|---|---|---|---|---|---|---|---|"]
     summary = []
     for key in dict.fromkeys(_key(r) for r in results):
@@ -124,6 +130,8 @@ def main(argv=None):
     ap.add_argument("--placements", nargs="+", default=list(PLACEMENTS))
     ap.add_argument("--intervals", nargs="+", type=float, default=list(INTERVALS))
     ap.add_argument("--removal", default="delete", choices=("delete", "merge"))
+    ap.add_argument("--theta0", nargs="+", type=float, default=[0.0],
+                    help="initial headings (rad): tiny values give a round-off-sensitivity ensemble")
     ap.add_argument("--window", type=float, default=2.0, help="mean speed over the last WINDOW time units")
     ap.add_argument("--json", default=None, help="write the raw results here")
     ap.add_argument("--merge", nargs="+", default=None,
@@ -139,13 +147,14 @@ def main(argv=None):
     results = []
     for pl in args.placements:
         for h in args.intervals:
-            r = run(pl, h, args.t_final, removal=args.removal)
-            results.append(r)
-            print(f"{pl:>10} {h:<7g} {r['status']:>9} final speed {r['final_speed']:.4f} "
-                  f"theta {r['final_theta']:.4f} removed {r['n_removed']} wall {r['wall_s']:.1f} s", flush=True)
-            if args.json:
-                with open(args.json, "w") as fh:
-                    json.dump(results, fh)
+            for th0 in args.theta0:
+                r = run(pl, h, args.t_final, removal=args.removal, theta0=th0)
+                results.append(r)
+                print(f"{pl:>10} {h:<7g} θ0 {th0:<6g} {r['status']:>9} final speed {r['final_speed']:.4f} "
+                      f"theta {r['final_theta']:.4f} removed {r['n_removed']} wall {r['wall_s']:.1f} s", flush=True)
+                if args.json:
+                    with open(args.json, "w") as fh:
+                        json.dump(results, fh)
     print()
     print(table(results, args.window))
 

@@ -492,7 +492,8 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         offset=offset, amplitude=amplitude, frequency=frequency, phase=phase, shedding=bool(shedding),
         shedding_interval=interval, placement=placement, placement_params=dict(placement_params or {}),
         placement_rule=repr(rule), t_final=t_final, dt=dt, output_dt=output_dt, integrator=integrator,
-        removal_tol=removal_tol, removal=removal, t_start=n_start * dt, max_speed=max_speed, max_vortices=max_vortices, wake_output_dt=wake_dt,
+        removal_tol=removal_tol, removal=removal, t_start=n_start * dt, max_speed=max_speed,
+        max_vortices=max_vortices, wake_output_dt=wake_dt,
         body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
         n_shed=state.n_shed, wall_time_s=time.perf_counter() - wall0, status=status,
     )

@@ -511,7 +511,8 @@ def _rates(model, x0, theta, camber, sigma, gamma, impulse, angular_impulse, cam
     q = np.conj((dW + routh) / Fp)
     rel = q - (U + 1j * Omega * at.F)
     if camber_rate != 0:
-        rel = rel - camber_rate * ((shape.dzeta_c + sigma * shape.dr_c) * one_minus + 2.0 * shape.a * shape.da * at.izq)
+        dF_ds = (shape.dzeta_c + sigma * shape.dr_c) * one_minus + 2.0 * shape.a * shape.da * at.izq
+        rel = rel - camber_rate * dF_ds
     return Rates(U, Omega, camber_rate, q, rel / Fp)
 
 
