@@ -50,6 +50,7 @@ def _with(old, new, text=SHORT):
         ('placement = "mason"', 'placement = "random"', "shedding.placement"),
         ("interval = 0.02", "interval = 0.03", "shedding.interval"),
         ("enabled = true", 'enabled = "yes"', "shedding.enabled"),
+        ('placement = "mason"', 'placement = "mason"\nremoval = "keep"', "shedding.removal"),
         ("output_dt = 0.04", "output_dt = 0.05", "simulation.output_dt"),
         ("dt = 0.02", "dt = nan", "simulation.dt"),
         ("kp = 12.0", "kp = [[0.0, 12.0], [0.2, 12.0], [0.1, 4.0]]", "control.kp[2][0]"),

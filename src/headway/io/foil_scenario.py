@@ -7,7 +7,7 @@ The foil's keys (the public contract)::
     [control]    law = "proportional" | "prescribed" | "none",
                  kp (number or schedule), heading (schedule), kp_sign, camber_max,
                  prescribed: offset, amplitude, frequency, phase
-    [shedding]   enabled, interval, placement
+    [shedding]   enabled, interval, placement, removal = "delete" | "merge"
     [simulation] t_final, dt, output_dt
 
 Errors raise :class:`~headway.io.scenario.ScenarioError` naming the dotted key.
@@ -25,7 +25,7 @@ __all__ = ["parse_foil", "simulate_foil_scenario"]
 _VEHICLE = {"kind", "family", "r_c", "k", "a", "eps0", "body_momentum"}
 _INITIAL = {"theta", "camber", "u", "v", "omega"}
 _CONTROL = {"law", "kp", "speed", "heading", "kp_sign", "camber_max", "offset", "amplitude", "frequency", "phase"}
-_SHEDDING = {"enabled", "interval", "placement"}
+_SHEDDING = {"enabled", "interval", "placement", "removal"}
 _SIMULATION = {"t_final", "dt", "output_dt", "integrator"}
 
 
@@ -115,7 +115,10 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     placement = shd.get("placement", D.placement)
     if placement not in PLACEMENTS:
         raise ScenarioError("shedding.placement", placement, f"must be one of {', '.join(map(repr, sorted(PLACEMENTS)))}")
-    kw.update(shedding=enabled, shedding_interval=interval, placement=placement)
+    removal = shd.get("removal", D.removal)
+    if removal not in ("delete", "merge"):
+        raise ScenarioError("shedding.removal", removal, "must be 'delete' or 'merge' (a vortex that reaches the body)")
+    kw.update(shedding=enabled, shedding_interval=interval, placement=placement, removal=removal)
     if not all(math.isfinite(v) for v in kw.values() if isinstance(v, float)):
         raise ScenarioError("<scenario>", kw, "all numbers must be finite")  # pragma: no cover
     numerics = SimpleNamespace(t_final=t_final, dt=dt, output_dt=output_dt, integrator=integ)
