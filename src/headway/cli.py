@@ -111,11 +111,11 @@ def _cmd_animate(args) -> int:
             bar = tqdm(total=n, desc="frames", file=sys.stderr, leave=False)
         try:
             animate(ds.load(), args.output, fps=args.fps, window=args.window,
-                    progress=(lambda i: bar.update(1)) if bar else None)
+                    progress=(lambda i: bar.update(1)) if bar is not None else None)
         except ValueError as exc:
             raise _UsageError(str(exc)) from None
         finally:
-            if bar:
+            if bar is not None:
                 bar.close()
     print(f"wrote {args.output} ({n} frames)")
     return 0
@@ -148,8 +148,17 @@ def _cmd_plot(args) -> int:
     except (OSError, ValueError, FileNotFoundError) as exc:
         raise _UsageError(f"cannot read {path}: {exc}") from None
     out = Path(args.output) if args.output else path.with_suffix(".png")
+    bar = None
+    if _progress_enabled(args):
+        from tqdm import tqdm
+
+        bar = tqdm(desc="judicious-offset curve", unit="point", file=sys.stderr, leave=False)
     with ds:
-        _, summary = plot_sweep(ds.load(), out)
+        try:
+            _, summary = plot_sweep(ds.load(), out, progress=(lambda: bar.update(1)) if bar is not None else None)
+        finally:
+            if bar is not None:
+                bar.close()
     print(summary)
     print(f"wrote {out}")
     return 0
@@ -219,6 +228,7 @@ def _parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plot", help="draw the map of a sweep dataset")
     pl.add_argument("dataset", help="a dataset written by 'headway sweep'")
     pl.add_argument("-o", "--output", default=None, help="image file (default: the dataset name with .png)")
+    pl.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
     pl.set_defaults(func=_cmd_plot)
     return p
 

@@ -30,6 +30,7 @@ def fit_power_law(kp, speed) -> tuple[float, float]:
 
 
 def gain_speed_map(ds, ax=None):
+    """Final speed against kp on log-log axes with the fitted power law; returns (ax, exponent)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -48,7 +49,11 @@ def gain_speed_map(ds, ax=None):
     return ax, alpha
 
 
-def stability_map(ds, ax=None, *, judicious_points: int = 7):
+def stability_map(ds, ax=None, *, judicious_points: int = 7, progress=None):
+    """Status over heading step and initial offset, with the judicious-offset curve.
+
+    ``progress`` (optional) is called once per judicious-offset point computed.
+    """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
 
@@ -65,7 +70,7 @@ def stability_map(ds, ax=None, *, judicious_points: int = 7):
     from matplotlib.patches import Patch
 
     handles = [Patch(color="#4c9f70", label="bounded (completed)"), Patch(color="#d9534f", label="diverged")]
-    curve = _judicious_curve(ds, steps, judicious_points)
+    curve = _judicious_curve(ds, steps, judicious_points, progress)
     if curve is not None:
         handles += ax.plot(curve[0], curve[1], "k.-", lw=1.2, label="judicious offset c(0)")
     ax.legend(handles=handles, fontsize=8, loc="best")
@@ -77,7 +82,7 @@ def stability_map(ds, ax=None, *, judicious_points: int = 7):
     return ax
 
 
-def _judicious_curve(ds, steps, n):
+def _judicious_curve(ds, steps, n, progress=None):
     """The judicious offset at a few heading steps (cart scenarios only)."""
     try:
         from ..io.scenario import parse_scenario
@@ -90,6 +95,8 @@ def _judicious_curve(ds, steps, n):
         return None
     xs, ys = [], []
     for step in np.linspace(steps.min(), steps.max(), n):
+        if progress is not None:
+            progress()
         if abs(step) < 1e-12:
             xs.append(0.0)
             ys.append(0.0)
@@ -109,15 +116,19 @@ def _judicious_curve(ds, steps, n):
     return (np.array(xs), np.array(ys)) if xs else None
 
 
-def plot_sweep(ds, path=None):
-    """Draw the map that fits the sweep's axes; return (figure, text summary)."""
+def plot_sweep(ds, path=None, progress=None):
+    """Draw the map that fits the sweep's axes; return (figure, text summary).
+
+    ``path``: image file to write (atomically); ``progress``: called per slow step (the
+    judicious-offset points of a stability map).
+    """
     import matplotlib.pyplot as plt
 
     dims = [d for d in ds.dims if d != "t"]
     summary = ""
     if {"control.heading_step", "initial.c"} <= set(dims) and "status" in ds:
         fig, ax = plt.subplots(figsize=(6.5, 5), constrained_layout=True)
-        stability_map(ds, ax)
+        stability_map(ds, ax, progress=progress)
         n = int(ds["status"].size)
         ok = int((ds["status"] == 0).sum())
         summary = f"stability map: {ok} of {n} runs bounded"
