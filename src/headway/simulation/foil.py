@@ -27,7 +27,8 @@ each at the sampling time just before any release at that time:
 ``x, y``  centroid, lab frame; ``theta``, ``theta_desired`` (rad); ``kp``;
 ``camber``, ``camber_rate``; ``u, v`` velocity of the body origin ``Z = 0``
 in body axes and ``omega``; ``speed`` centroid speed; ``origin_x, origin_y``
-lab position of ``Z = 0``; ``n_vortices``, ``n_removed``; ``circulation_total``
+lab position of ``Z = 0``; ``n_vortices``, ``n_removed``, ``n_amalgamated`` (vortices
+fewer through far-wake amalgamation, 0 without it); ``circulation_total``
 (circulation around a circle enclosing body and wake, from the complex
 potential: 0 by Kelvin); ``bound_circulation`` (``-sum Gamma`` of the images);
 ``impulse_x, impulse_y, angular_impulse`` (total, lab frame, angular about the
@@ -77,7 +78,7 @@ __all__ = ["FoilNumerics", "DEFAULTS", "simulate_foil", "OUTPUT_VARIABLES"]
 OUTPUT_VARIABLES = (
     "x", "y", "theta", "theta_desired", "kp", "camber", "camber_rate", "u", "v", "omega", "speed",
     "origin_x", "origin_y", "n_vortices", "n_removed", "circulation_total", "bound_circulation",
-    "impulse_x", "impulse_y", "angular_impulse", "kutta_residual", "energy",
+    "impulse_x", "impulse_y", "angular_impulse", "kutta_residual", "energy", "n_amalgamated",
 )
 
 
@@ -193,7 +194,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
                   wake_output_dt: float | None = _D.wake_output_dt,
                   body_momentum: str = _D.body_momentum, h_int: float = _D.h_int, nodes: int = _D.nodes,
                   shape_method: str = _D.shape_method, blob: float = _D.blob, removal: str = _D.removal,
-                  initial_state: FoilState | None = None,
+                  initial_state: FoilState | None = None, amalgamation=None,
                   progress: Callable[[float, float], None] | None = None) -> Result:
     """Simulate the free hydrofoil, shedding from its trailing edge, under a camber law.
 
@@ -204,6 +205,13 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     ``placement_params`` are keyword parameters of the placement rule (e.g.
     ``{"delta": 0.05}`` for ``"radial"``, ``{"seed": 1.2}`` for ``"mason"``).
     ``progress(t_done, t_final)`` is called after every output sample.
+
+    ``amalgamation`` bounds the cost of long runs: an object with an ``interval``
+    (time between applications, a multiple of ``dt``) that is called as
+    ``amalgamation(model, state) -> (state, n_gone)`` after the removal of absorbed
+    vortices, e.g. :class:`~headway.models.foil.amalgamation.Amalgamation`; it
+    merges far-wake vortices and returns how many vortices fewer the wake holds.
+    ``n_amalgamated`` counts them over the run.
 
     ``initial_state`` continues a run: a :class:`~headway.models.foil.dynamics.FoilState`
     such as ``Result.final_state`` of a previous run (at a time ``t0`` that is a
@@ -247,6 +255,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     wake_dt = 10 * output_dt if wake_output_dt is None else wake_output_dt
     q_wake = _steps(wake_dt, dt, "wake_output_dt")
     rule = make_placement(placement, **(placement_params or {}))
+    q_amal = _steps(amalgamation.interval, dt, "amalgamation.interval") if amalgamation is not None else 0
     model = FoilModel(family=family, r_c=r_c, k=k, a=a, eps0=eps0, rho=rho, body_momentum=body_momentum,
                       h_int=h_int, nodes=nodes, shape_method=shape_method, blob=blob)
 
@@ -291,6 +300,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     shed_log: list = []
     removed_log: list = []
     last_residual = math.nan
+    n_amalgamated = 0
     status, reason = "completed", ""
 
     def record(st: FoilState, n: int):
@@ -319,6 +329,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             origin_x=st.x0.real, origin_y=st.x0.imag, n_vortices=st.n_vortices, n_removed=st.n_removed,
             circulation_total=circ, bound_circulation=-float(np.sum(st.gamma)), impulse_x=P.real,
             impulse_y=P.imag, angular_impulse=L, kutta_residual=last_residual, energy=energy,
+            n_amalgamated=n_amalgamated,
         )
         for key, val in vals.items():
             rec[key].append(float(val))
@@ -439,6 +450,9 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             else:
                 state, gone = remove_absorbed(state, removal_tol)
             removed_log.extend(gone)
+            if q_amal and (n + 1) % q_amal == 0:
+                state, n_gone = amalgamation(model, state)
+                n_amalgamated += int(n_gone)
             if state.n_vortices > max_vortices:
                 raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
         n = n_steps
@@ -455,7 +469,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     # keep only complete records (a failure inside record() may leave a partial row)
     n_ok = min(len(t_rec), *(len(vv) for vv in rec.values()))
     series = {key: np.asarray(vv[:n_ok], dtype=float) for key, vv in rec.items()}
-    for key in ("n_vortices", "n_removed"):
+    for key in ("n_vortices", "n_removed", "n_amalgamated"):
         series[key] = series[key].astype(int)
 
     z_final = lab_vortex_positions(model, state)
@@ -495,6 +509,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         removal_tol=removal_tol, removal=removal, t_start=n_start * dt, max_speed=max_speed,
         max_vortices=max_vortices, wake_output_dt=wake_dt,
         body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
+        amalgamation=repr(amalgamation) if amalgamation is not None else "",
         n_shed=state.n_shed, wall_time_s=time.perf_counter() - wall0, status=status,
     )
     return Result(kind="foil", t=np.asarray(t_rec[:n_ok], dtype=float), series=series, attrs=params,
