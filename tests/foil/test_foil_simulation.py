@@ -133,7 +133,7 @@ def test_progress_callback_and_validation():
     with pytest.raises(ValueError, match="multiple of dt"):
         simulate_foil(t_final=0.1, dt=0.01, shedding_interval=0.015)
     with pytest.raises(ValueError, match="law"):
-        simulate_foil(law="pid")
+        simulate_foil(law="pd")
     assert DEFAULTS.dt == simulate_foil.__kwdefaults__["dt"]
 
 

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-__all__ = ["METRICS", "STATUS_FLAGS", "compute_metrics", "settling_time", "tail_mean"]
+__all__ = ["METRICS", "STATUS_FLAGS", "compute_metrics", "settling_time", "tail_mean", "mission_speed"]
 
 STATUS_FLAGS = {"completed": 0, "diverged": 1}
 
@@ -40,6 +40,26 @@ def tail_mean(t: np.ndarray, values: np.ndarray, tail: float = 0.05) -> float:
     t0 = t[-1] - tail * (t[-1] - t[0])
     sel = t >= t0
     return float(np.mean(v[sel])) if sel.any() else float(v[-1])
+
+
+def mission_speed(t, speed, waypoint_index) -> tuple[float, float]:
+    """Settled speed of a waypoint mission: time mean of ``speed`` from the first arrival on.
+
+    The window starts at the first sample at which ``waypoint_index`` is above 0 (the first
+    waypoint reached: the start from rest is over) and runs to the end; the mean is the
+    trapezoidal time average, i.e. the path length flown in the window over its duration
+    (L/T). Returns ``(speed, window_start)``; ``(nan, nan)`` when the first waypoint was never
+    reached or the window holds fewer than two samples.
+    """
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(speed, dtype=float)
+    wi = np.asarray(waypoint_index)
+    hit = np.flatnonzero(wi > 0)
+    if hit.size == 0 or t.size - hit[0] < 2:
+        return math.nan, math.nan
+    i = hit[0]
+    tt, vv = t[i:], v[i:]
+    return float(np.trapezoid(vv, tt) / (tt[-1] - tt[0])), float(tt[0])
 
 
 def settling_time(t, error, tol: float = 0.01, t_from: float = 0.0) -> float:

@@ -181,8 +181,8 @@ def parse_sweep(raw: dict, base_dir: Path | str = ".", source: str = "") -> Swee
         raise ScenarioError("method", method, "must be 'adaptive' or 'batch'")
     if method == "batch" and base_sc.kind != "cart":
         raise ScenarioError("method", method, "'batch' is for the cart only; use 'adaptive' for the foil")
-    if method == "batch" and base_sc.control.name == "pid":
-        raise ScenarioError("method", method, "'batch' has no PID law; use 'adaptive'")
+    if method == "batch" and base_sc.control.name in ("pid", "waypoints"):
+        raise ScenarioError("method", method, f"'batch' has no {base_sc.control.name!r} law; use 'adaptive'")
 
     met = raw.get("metrics", {})
     if not isinstance(met, dict):

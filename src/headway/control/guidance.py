@@ -55,14 +55,21 @@ class LineOfSight:
     lookahead : float
         Lookahead distance of the line-of-sight law (L), > 0: small values turn onto the leg
         sharply, large ones gently.
-    start : (x, y)
-        Start of the first leg (the vehicle's initial position).
+    start : (x, y), optional
+        Start of the first leg; ``None`` (the default): the vehicle's initial position, filled in
+        by the simulation (:meth:`starting_at`).
     """
 
     waypoints: tuple[tuple[float, float], ...]
     acceptance_radius: float
     lookahead: float
-    start: tuple[float, float] = (0.0, 0.0)
+    start: tuple[float, float] | None = None
+
+    def starting_at(self, x: float, y: float) -> "LineOfSight":
+        """This guidance with the first leg starting at (x, y) unless a start was given."""
+        if self.start is not None:
+            return self
+        return LineOfSight(self.waypoints, self.acceptance_radius, self.lookahead, (float(x), float(y)))
 
     def __post_init__(self):
         if not self.waypoints:
@@ -71,7 +78,7 @@ class LineOfSight:
             raise ValueError("acceptance_radius and lookahead must be > 0")
 
     def _leg(self, index: int):
-        a = self.start if index == 0 else self.waypoints[index - 1]
+        a = (self.start or (0.0, 0.0)) if index == 0 else self.waypoints[index - 1]
         return a, self.waypoints[index]
 
     def advance(self, index: int, x: float, y: float) -> int:
@@ -82,6 +89,16 @@ class LineOfSight:
                 break
             index += 1
         return index
+
+    def cross_track(self, index: int, x: float, y: float) -> float:
+        """Signed distance (L) of (x, y) from leg ``index`` (positive to the left); 0 once done."""
+        if index >= len(self.waypoints):
+            return 0.0
+        (ax, ay), (bx, by) = self._leg(index)
+        if (bx, by) == (ax, ay):
+            return 0.0
+        alpha = math.atan2(by - ay, bx - ax)
+        return -(x - ax) * math.sin(alpha) + (y - ay) * math.cos(alpha)
 
     def __call__(self, index: int, x: float, y: float, theta: float) -> GuidanceOutput:
         """Guidance at position (x, y) and heading ``theta`` while steering to waypoint ``index``."""

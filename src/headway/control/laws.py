@@ -10,15 +10,18 @@ of its mass, the foil through its camber rate. The laws here are vehicle-agnosti
 * :class:`Prescribed`: the internal variable follows
   ``offset + amplitude * sin(frequency * t + phase)`` (frequency in rad per time unit).
 * :class:`NoControl`: the internal variable is frozen.
+* :class:`Waypoints`: the P (or PID) law on a desired heading that line-of-sight guidance
+  (:mod:`headway.control.guidance`) recomputes from the position at every controller tick.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+from .guidance import LineOfSight
 from .schedules import Schedule
 
-__all__ = ["Proportional", "PID", "Prescribed", "NoControl"]
+__all__ = ["Proportional", "PID", "Prescribed", "NoControl", "Waypoints"]
 
 
 @dataclass(frozen=True)
@@ -114,3 +117,66 @@ class NoControl:
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
         return []
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """Waypoint following: heading feedback on a line-of-sight heading updated at controller ticks.
+
+    At every tick ``t = n tick`` the guidance is evaluated at the vehicle's position and heading
+    (it also advances the waypoint index); the desired heading it returns is held until the next
+    tick (a sampled-data controller, zero-order hold), so the ticks are integration boundaries.
+    Between ticks the input is the PID law of :class:`PID` on that heading:
+    ``sign * (kp(t) e + ki int e dt + kd theta')``, ``e = theta - theta_desired``.
+
+    Parameters
+    ----------
+    guidance : LineOfSight
+        The waypoints, acceptance radius and lookahead (lab frame, L).
+    kp : Schedule
+        Proportional gain (input units per rad).
+    sign : float
+        +1 or -1, as for :class:`Proportional`.
+    ki, kd : float
+        Integral (per rad per time) and derivative (per rad/time) gains; 0 gives the P law.
+    tick : float or None
+        Controller tick (T), > 0; ``None``: the simulation's default (cart: 1/40 of the period of
+        the linearised heading oscillation, which scales with the gain like the time-rescaling
+        symmetry does; foil: the time step).
+    stop_when_done : bool
+        End the run (status ``"completed"``) at the first tick after the last waypoint is reached.
+    """
+
+    guidance: LineOfSight
+    kp: Schedule
+    sign: float = 1.0
+    ki: float = 0.0
+    kd: float = 0.0
+    tick: float | None = None
+    stop_when_done: bool = True
+
+    name = "waypoints"
+
+    def __post_init__(self):
+        if self.tick is not None and not self.tick > 0:
+            raise ValueError(f"tick must be > 0, got {self.tick!r}")
+
+    def ticks(self, t0: float, t1: float) -> list[float]:
+        """Controller ticks strictly inside ``(t0, t1)``."""
+        n0 = math.floor(t0 / self.tick) + 1
+        out = []
+        n = n0
+        while n * self.tick < t1 - 1e-12 * max(1.0, abs(t1)):
+            if n * self.tick > t0 + 1e-12 * max(1.0, abs(t0)):
+                out.append(n * self.tick)
+            n += 1
+        return out
+
+    def is_tick(self, t: float) -> bool:
+        """Whether ``t`` is a controller tick (to round-off)."""
+        q = t / self.tick
+        return abs(q - round(q)) <= 1e-9 * max(1.0, abs(q))
+
+    def breakpoints(self, t0: float, t1: float) -> list[float]:
+        """Gain steps and controller ticks in ``(t0, t1)``: the integration boundaries."""
+        return sorted(set(self.kp.breakpoints(t0, t1)) | set(self.ticks(t0, t1)))

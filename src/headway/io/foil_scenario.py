@@ -4,8 +4,10 @@ The foil's keys (the public contract)::
 
     [vehicle]    kind = "foil", family = "kelly" | "fixed-a", r_c, k      (fixed-a: a, eps0)
     [initial]    theta, camber, u, v, omega                                (all default 0)
-    [control]    law = "proportional" | "prescribed" | "none",
-                 kp (number or schedule), heading (schedule), kp_sign, camber_max,
+    [control]    law = "proportional" | "pid" | "waypoints" | "prescribed" | "none",
+                 kp (number or schedule), heading (schedule), kp_sign, camber_max, heading_error_max,
+                 pid: ki, kd; waypoints: waypoints, acceptance_radius, lookahead, tick
+                 (default simulation.dt), stop_when_done, ki, kd,
                  prescribed: offset, amplitude, frequency, phase
     [shedding]   enabled, interval, placement, removal = "delete" | "merge"
     [simulation] t_final, dt, output_dt
@@ -17,14 +19,15 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-from ..control.laws import Prescribed, Proportional
+from ..control.laws import PID, Prescribed, Proportional, Waypoints
 from .scenario import Scenario, ScenarioError, _control, _number, _table
 
 __all__ = ["parse_foil", "simulate_foil_scenario"]
 
 _VEHICLE = {"kind", "family", "r_c", "k", "a", "eps0", "body_momentum"}
 _INITIAL = {"theta", "camber", "u", "v", "omega"}
-_CONTROL = {"law", "kp", "speed", "heading", "kp_sign", "camber_max", "offset", "amplitude", "frequency", "phase"}
+_CONTROL = {"law", "kp", "speed", "heading", "kp_sign", "camber_max", "heading_error_max", "offset", "amplitude",
+            "frequency", "phase", "ki", "kd", "waypoints", "acceptance_radius", "lookahead", "tick", "stop_when_done"}
 _SHEDDING = {"enabled", "interval", "placement", "removal"}
 _SIMULATION = {"t_final", "dt", "output_dt", "integrator"}
 
@@ -75,13 +78,18 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
         kw[name] = _number(f"initial.{name}", ini.get(name, 0.0))
 
     # control: the shared validator, plus the foil's camber limit
-    con_common = {k: v for k, v in con.items() if k != "camber_max"}
+    con_common = {k: v for k, v in con.items() if k not in ("camber_max", "heading_error_max")}
     control, used = _control(con_common)
     for k in con_common:
         if k not in used:
             raise ScenarioError(f"control.{k}", con[k], f"not used by law = {control.name!r}")
     kw["law"] = control.name
-    if isinstance(control, Proportional):
+    if isinstance(control, PID):
+        kw.update(kp=control.kp, heading=control.heading, sign=int(control.sign), ki=control.ki, kd=control.kd)
+    elif isinstance(control, Waypoints):
+        kw.update(kp=control.kp, sign=int(control.sign), ki=control.ki, kd=control.kd, waypoints=control.guidance,
+                  stop_when_done=control.stop_when_done, tick=control.tick)
+    elif isinstance(control, Proportional):
         kw.update(kp=control.kp, heading=control.heading, sign=int(control.sign))
     elif isinstance(control, Prescribed):
         kw.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
@@ -94,6 +102,8 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     if abs(kw["camber"]) > cmax:
         raise ScenarioError("initial.camber", kw["camber"], f"must satisfy |camber| <= control.camber_max = {cmax:g}")
     kw["camber_max"] = cmax
+    if "heading_error_max" in con:
+        kw["heading_error_max"] = _number("control.heading_error_max", con["heading_error_max"], minimum=0.0, strict=True)
 
     dt = _number("simulation.dt", sim.get("dt", D.dt), minimum=0.0, strict=True)
     t_final = _number("simulation.t_final", sim.get("t_final", D.t_final), minimum=0.0, strict=True)
@@ -106,6 +116,8 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     if integ not in ("rk4", "rk2"):
         raise ScenarioError("simulation.integrator", integ, "must be 'rk4' or 'rk2'")
     kw.update(dt=dt, t_final=t_final, output_dt=output_dt, integrator=integ)
+    if kw.get("tick") is not None:
+        _multiple("control.tick", kw["tick"], dt)
 
     enabled = shd.get("enabled", True)
     if not isinstance(enabled, bool):

@@ -7,11 +7,13 @@ dotted path (``vehicle.m``), the value found and what is allowed.
 
 The cart's keys (the public contract)::
 
-    [vehicle]   kind = "cart", a, b, M, J, m
+    [vehicle]   kind = "cart", a, b, M, J, m, c_max (travel of the mass, |c| <= c_max; optional)
     [initial]   x, y, theta, u, omega, c (number or "auto"), c_dot      (all default 0)
-    [control]   law = "proportional" | "pid" | "prescribed" | "none"
+    [control]   law = "proportional" | "pid" | "waypoints" | "prescribed" | "none"
                 kp = number or [[t0, kp0], [t1, kp1], ...] (or speed = v: the gain is chosen),
                 heading = [[t, value], ...], kp_sign; pid: ki, kd
+                waypoints: waypoints = [[x, y], ...], acceptance_radius, lookahead, tick,
+                           stop_when_done, kp or speed, kp_sign, ki, kd
                 prescribed: offset, amplitude, frequency, phase
     [simulation] t_final, output_dt, rtol, atol, c_limit
 """
@@ -23,18 +25,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..control.laws import PID, NoControl, Prescribed, Proportional
+from ..control.guidance import LineOfSight
+from ..control.laws import PID, NoControl, Prescribed, Proportional, Waypoints
 from ..control.schedules import Schedule
 from ..models.cart import CartParameters
 from ..simulation.cart import CartInitial, CartNumerics
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "simulate"]
 
-_CART_VEHICLE = {"kind", "a", "b", "M", "J", "m"}
+_CART_VEHICLE = {"kind", "a", "b", "M", "J", "m", "c_max"}
 _CART_INITIAL = {"x", "y", "theta", "u", "omega", "c", "c_dot"}
-_CONTROL_COMMON = {"law", "kp", "speed", "heading", "kp_sign", "ki", "kd", "offset", "amplitude", "frequency", "phase"}
+_CONTROL_COMMON = {"law", "kp", "speed", "heading", "kp_sign", "ki", "kd", "offset", "amplitude", "frequency", "phase",
+                   "waypoints", "acceptance_radius", "lookahead", "tick", "stop_when_done"}
 _CART_SIMULATION = {"t_final", "output_dt", "rtol", "atol", "c_limit"}
-_LAWS = ("proportional", "pid", "prescribed", "none")
+_LAWS = ("proportional", "pid", "waypoints", "prescribed", "none")
 
 
 class ScenarioError(ValueError):
@@ -158,6 +162,38 @@ def _control(sec: dict, *, key: str = "control"):
             raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
         used |= {"kp", "speed", "heading", "kp_sign"}
         ctl = Proportional(kp, heading, float(sign))
+    elif law == "waypoints":
+        if "kp" in sec and "speed" in sec:
+            raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
+        if "speed" in sec:
+            _number(f"{key}.speed", sec["speed"], minimum=0.0, strict=True)
+            kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
+        elif "kp" not in sec:
+            raise ScenarioError(f"{key}.kp", None, "required by law = 'waypoints' (a number or a schedule), or give control.speed")
+        else:
+            kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        pts = sec.get("waypoints")
+        if not isinstance(pts, list) or not pts:
+            raise ScenarioError(f"{key}.waypoints", pts, "required by law = 'waypoints': a non-empty list [[x, y], ...] (lab frame, length)")
+        wps = []
+        for i, pt in enumerate(pts):
+            if not isinstance(pt, list) or len(pt) != 2:
+                raise ScenarioError(f"{key}.waypoints[{i}]", pt, "must be a pair [x, y]")
+            wps.append((_number(f"{key}.waypoints[{i}][0]", pt[0]), _number(f"{key}.waypoints[{i}][1]", pt[1])))
+        radius = _number(f"{key}.acceptance_radius", sec.get("acceptance_radius", 1.0), minimum=0.0, strict=True)
+        look = _number(f"{key}.lookahead", sec.get("lookahead", 4.0 * radius), minimum=0.0, strict=True)
+        tick = _number(f"{key}.tick", sec["tick"], minimum=0.0, strict=True) if "tick" in sec else None
+        sign = sec.get("kp_sign", 1)
+        if sign not in (1, -1):
+            raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
+        ki = _number(f"{key}.ki", sec.get("ki", 0.0), minimum=0.0)
+        kd = _number(f"{key}.kd", sec.get("kd", 0.0), minimum=0.0)
+        stop = sec.get("stop_when_done", True)
+        if not isinstance(stop, bool):
+            raise ScenarioError(f"{key}.stop_when_done", stop, "must be true or false")
+        used |= {"kp", "speed", "waypoints", "acceptance_radius", "lookahead", "tick", "kp_sign", "ki", "kd",
+                 "stop_when_done"}
+        ctl = Waypoints(LineOfSight(tuple(wps), radius, look), kp, float(sign), ki, kd, tick, stop)
     elif law == "prescribed":
         vals = {n: _number(f"{key}.{n}", sec.get(n, d)) for n, d in
                 (("offset", 0.0), ("amplitude", 0.0), ("frequency", 1.0), ("phase", 0.0))}
@@ -198,8 +234,8 @@ def _cart(raw: dict, source: str) -> Scenario:
         init[name] = _number(f"initial.{name}", ini.get(name, 0.0))
     c = ini.get("c", 0.0)
     if c == "auto":
-        if control.name != "proportional":
-            raise ScenarioError("initial.c", c, f"'auto' needs control.law = 'proportional' (got {control.name!r}); give a number")
+        if control.name not in ("proportional", "waypoints"):
+            raise ScenarioError("initial.c", c, f"'auto' needs control.law = 'proportional' or 'waypoints' (got {control.name!r}); give a number")
         init["c"] = "auto"
     elif isinstance(c, str):
         raise ScenarioError("initial.c", c, "must be a number or 'auto'")
@@ -219,7 +255,20 @@ def _cart(raw: dict, source: str) -> Scenario:
     rtol = _number("simulation.rtol", sim.get("rtol", d.rtol), minimum=0.0, strict=True, maximum=0.1)
     atol = _number("simulation.atol", sim.get("atol", d.atol), minimum=0.0, strict=True)
     c_limit = _number("simulation.c_limit", sim.get("c_limit", d.c_limit), minimum=0.0, strict=True)
-    numerics = CartNumerics(t_final=t_final, output_dt=output_dt, rtol=rtol, atol=atol, c_limit=c_limit)
+    if "c_max" in veh:
+        c_max = _number("vehicle.c_max", veh["c_max"], minimum=0.0, strict=True)
+        c_limit = min(c_limit, c_max)  # the run stops when the mass reaches the end of its rail
+        if isinstance(initial.c, float) and abs(initial.c) > c_max:
+            raise ScenarioError("initial.c", initial.c, f"must satisfy |c| <= vehicle.c_max = {c_max:g}")
+        if control.name == "waypoints":
+            from ..navigation.cart import MissionInfeasible, check_mission
+
+            try:
+                check_mission(vehicle, (initial.x, initial.y), control.guidance.waypoints, c_max)
+            except MissionInfeasible as exc:
+                raise ScenarioError(f"control.waypoints[{exc.index}]", list(exc.waypoint), str(exc)) from None
+    rail = "c_max" in veh and c_limit == float(veh["c_max"])
+    numerics = CartNumerics(t_final=t_final, output_dt=output_dt, rtol=rtol, atol=atol, c_limit=c_limit, rail=rail)
     speed = float(con["speed"]) if "speed" in con else None
     return Scenario("cart", vehicle, initial, control, numerics, None, source, raw, speed)
 
@@ -250,7 +299,14 @@ def parse_scenario(raw: dict, source: str = "") -> Scenario:
 
 
 def load_scenario(path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+    """Read and validate a scenario TOML file (``"headway:NAME"``: a bundled scenario)."""
+    if isinstance(path, str) and path.startswith("headway:"):
+        from .. import scenarios
+
+        try:
+            path = scenarios.path(path[len("headway:"):])
+        except FileNotFoundError as exc:
+            raise ScenarioError("<file>", path, str(exc)) from None
     path = Path(path)
     try:
         text = path.read_text()
@@ -267,7 +323,10 @@ def simulate(scenario: Scenario, progress=None):
     """Run a validated scenario and return its :class:`~headway.simulation.result.Result`.
 
     A scenario with ``control.speed`` first gets its gain from the vehicle's gain-to-speed map
-    (:mod:`headway.navigation.speed`); the gain used is in the output attributes.
+    (:mod:`headway.navigation.speed`); the gain used is in the output attributes. For the foil,
+    the scenario's time step, shedding interval, controller tick, output interval and time limit
+    are those of the calibration run (at gain ``kp_ref``) and are scaled by ``kp_ref / kp``
+    (``numerics_scaled_by``): the run is then the calibration run rescaled in time, exactly.
     """
     if scenario.speed is not None:
         import copy
@@ -281,9 +340,27 @@ def simulate(scenario: Scenario, progress=None):
         raw = copy.deepcopy(scenario.raw)
         raw["control"].pop("speed")
         raw["control"]["kp"] = kp
+        scaled = {}
+        if scenario.kind == "foil":
+            # The foil's law has the single time scale 1/kp, but its fixed steps and releases do
+            # not: at another gain with the same numerics the run is a different discretisation,
+            # and the shedding is sensitive enough (docs/foil-convergence.md) that the speed can
+            # move by 10-20 %. With every interval scaled by kp_ref / kp the run is instead the
+            # exact time-rescaled image of the calibration run, so the request is met to round-off.
+            f = sm.kp_ref / kp
+            kw = scenario.vehicle
+            sim = raw.setdefault("simulation", {})
+            shd = raw.setdefault("shedding", {})
+            scaled = {"dt": kw["dt"] * f, "t_final": kw["t_final"] * f, "output_dt": kw["output_dt"] * f,
+                      "shedding_interval": kw["shedding_interval"] * f}
+            sim.update(dt=scaled["dt"], t_final=scaled["t_final"], output_dt=scaled["output_dt"])
+            shd["interval"] = scaled["shedding_interval"]
+            if kw.get("tick") is not None:
+                raw["control"]["tick"] = scaled["tick"] = kw["tick"] * f
         res = simulate(parse_scenario(raw, scenario.source), progress)
         res.attrs.update(requested_speed=scenario.speed, kp_from_speed=kp, speed_map_exponent=sm.exponent,
-                         speed_map_coefficient=sm.coefficient)
+                         speed_map_coefficient=sm.coefficient, speed_map_kp_ref=sm.kp_ref,
+                         numerics_scaled_by=sm.kp_ref / kp if scaled else 1.0)
         return res
     if scenario.kind == "cart":
         from ..simulation.cart import simulate_cart

@@ -11,6 +11,10 @@ once one point of it is known:
   interval scaled by 1/s, kp -> s kp traverses the same path s times faster,
   ``v(kp) = v(kp_ref) kp / kp_ref``. At fixed numerics it holds to the discretisation error of
   the shedding (see docs/foil-convergence.md).
+* **Waypoint missions.** Line-of-sight guidance is a function of position only, so a whole
+  mission is one trajectory of the same symmetry (the cart's default controller tick scales
+  with it; the foil's heading-error limit keeps the single time scale): its mean speed from the
+  first waypoint on (:func:`~headway.analysis.metrics.mission_speed`) follows the same law.
 
 :func:`calibrate` runs the reference point once and caches the result on disk (keyed by a hash of
 the scenario, so a changed scenario is recalibrated); :func:`gain_for_speed` inverts the map.
@@ -24,9 +28,10 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["SpeedMap", "calibrate", "gain_for_speed", "cache_dir", "SpeedRequestError"]
+__all__ = ["SpeedMap", "calibrate", "gain_for_speed", "cache_dir", "SpeedRequestError", "measured_speed"]
 
 _EXPONENT = {"cart": 0.5, "foil": 1.0}
+_KP_REF = {"cart": 1.0, "foil": 12.0}
 
 
 class SpeedRequestError(ValueError):
@@ -79,8 +84,14 @@ def _key(raw: dict) -> str:
 def _check_symmetry(raw: dict):
     kind = raw["vehicle"]["kind"]
     con = raw.get("control", {})
-    if con.get("law", "proportional") != "proportional":
-        raise SpeedRequestError("control.speed needs control.law = 'proportional'")
+    law = con.get("law", "proportional")
+    if law not in ("proportional", "waypoints"):
+        raise SpeedRequestError("control.speed needs control.law = 'proportional' or 'waypoints'")
+    if law == "waypoints":
+        for k in ("ki", "kd"):
+            if float(con.get(k, 0.0)) != 0.0:
+                raise SpeedRequestError(f"control.speed needs control.{k} = 0: the integral and derivative terms "
+                                        "have time scales of their own, so the gain-to-speed law does not hold")
     heading = con.get("heading", 0.0)
     if isinstance(heading, list) and len(heading) > 1:
         raise SpeedRequestError(
@@ -94,14 +105,25 @@ def _check_symmetry(raw: dict):
         raise SpeedRequestError("control.speed needs a start from rest (initial velocities 0)")
 
 
+def measured_speed(res, tail: float = 0.05) -> float:
+    """The speed a request is compared with (L/T): for a waypoint mission the mean from the first
+    waypoint on (:func:`~headway.analysis.metrics.mission_speed`), otherwise the mean over the last
+    ``tail`` of the run (the asymptotic speed)."""
+    from ..analysis.metrics import mission_speed, tail_mean
+
+    if "waypoint_index" in res.series:
+        return mission_speed(res.t, res["speed"], res["waypoint_index"])[0]
+    return tail_mean(res.t, res["speed"], tail)
+
+
 def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use_cache: bool = True) -> SpeedMap:
     """The gain-to-speed map of a scenario (the parsed TOML, ``control.speed`` ignored).
 
-    Runs the scenario once at ``kp_ref`` (default: its own ``kp`` if given, else 1) and measures the
+    Runs the scenario once at ``kp_ref`` (default: its own ``kp`` if given, else 1 for the cart and
+    12 for the foil) and measures the
     asymptotic speed; the exact scaling law of the vehicle does the rest. The result is cached in
     :func:`cache_dir` under a hash of the scenario.
     """
-    from ..analysis.metrics import tail_mean
     from ..io.scenario import parse_scenario, simulate
 
     raw = copy.deepcopy(raw)
@@ -110,8 +132,9 @@ def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use
     _check_symmetry(raw)
     kind = raw["vehicle"]["kind"]
     if kp_ref is None:
-        kp = con.get("kp", 1.0)
-        kp_ref = float(kp if isinstance(kp, (int, float)) else 1.0)
+        # the foil at kp = 1 would take 12 times longer than at the paper's gain
+        kp = con.get("kp", _KP_REF[kind])
+        kp_ref = float(kp if isinstance(kp, (int, float)) else _KP_REF[kind])
     con["kp"] = kp_ref
     key = _key({"raw": raw, "tail": tail})
     path = cache_dir() / f"{kind}-{key}.json"
@@ -124,7 +147,13 @@ def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use
     if not res.completed:
         raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} diverged ({res.reason}); "
                                 "this heading step cannot be flown with this law")
-    sm = SpeedMap(kind, _EXPONENT[kind], kp_ref, tail_mean(res.t, res["speed"], tail), tail, key)
+    v_ref = measured_speed(res, tail)
+    if con.get("law") == "waypoints":
+        if not v_ref > 0:
+            raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} did not reach the first waypoint "
+                                    f"by simulation.t_final ({res.reason or 'time limit'}); the mission cannot "
+                                    "be calibrated")
+    sm = SpeedMap(kind, _EXPONENT[kind], kp_ref, v_ref, tail, key)
     if use_cache:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ from ..control.laws import Proportional
 from ..control.schedules import Schedule
 from ..io.scenario import load_scenario, simulate
 
-__all__ = ["FigureOutput", "FIGURES", "fig1", "fig4", "draw_cart"]
+__all__ = ["FigureOutput", "FIGURES", "MISSIONS", "fig1", "fig4", "navigation", "draw_cart"]
 
 
 @dataclass
@@ -144,4 +144,40 @@ def _fig5(out_dir, progress=None, **kw):
     return fig5(out_dir, progress, **kw)
 
 
-FIGURES: dict[str, Callable[..., FigureOutput]] = {"fig1": fig1, "fig2": _fig2, "fig4": fig4, "fig5": _fig5}
+#: The bundled waypoint missions drawn by :func:`navigation`, by figure file.
+MISSIONS = {"navigation-cart": ("mission-cart-s",),
+            "navigation-foil": ("mission-foil-square", "mission-foil-turn-back")}
+
+
+def navigation(out_dir, progress: Callable | None = None, *, missions: dict | None = None) -> FigureOutput:
+    """The navigation figures: the bundled waypoint missions (paths, speed, heading, cross-track).
+
+    ``navigation-cart``: the cart's gentle S at a requested speed (its lateral axis stretched: the
+    S is 1.5 wide and 160 long); ``navigation-foil``: the foil's square and its 180-degree turn and
+    back at a requested speed. The summary lists, per mission, the waypoints reached, the settled
+    mean speed against the request and the RMS cross-track error.
+    """
+    import matplotlib.pyplot as plt
+
+    from .navigation import mission_summary, navigation_figure
+
+    out_dir = Path(out_dir)
+    files, lines = [], []
+    for fig_name, names in (missions or MISSIONS).items():
+        results = [simulate(load_scenario(scenarios.path(n)), progress=progress) for n in names]
+        fig = navigation_figure(results, labels=list(names), equal_aspect=not fig_name.endswith("cart"))
+        files += _save(fig, out_dir, fig_name)
+        plt.close(fig)
+        for n, r in zip(names, results):
+            sm = mission_summary(r)
+            req = sm["requested_speed"]
+            speed = f"mean speed {sm['mean_speed']:.4g}" + (f" (requested {req:g}, {sm['speed_relative_error']:+.2%})"
+                                                            if np.isfinite(req) else "")
+            lines.append(f"navigation: {n}: {sm['n_reached']}/{sm['n_waypoints']} waypoints in order "
+                         f"{'yes' if sm['all_reached_in_order'] else 'no'}, {speed}, "
+                         f"RMS cross-track {sm['rms_cross_track_error']:.3g} ({r.status})")
+    return FigureOutput("navigation", files, "\n".join(lines))
+
+
+FIGURES: dict[str, Callable[..., FigureOutput]] = {"fig1": fig1, "fig2": _fig2, "fig4": fig4, "fig5": _fig5,
+                                                   "navigation": navigation}

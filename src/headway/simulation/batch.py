@@ -495,8 +495,8 @@ class BatchControls:
         laws = list(laws)
         rows = []
         for law in laws:
-            if getattr(law, "name", "") == "pid":
-                raise TypeError("the batch integrator has no PID law; use method = 'adaptive'")
+            if getattr(law, "name", "") in ("pid", "waypoints"):
+                raise TypeError(f"the batch integrator has no {law.name!r} law; use method = 'adaptive'")
             if isinstance(law, Proportional):
                 times = [0.0, *law.breakpoints(0.0, math.inf)]
                 rows.append((LAW_PROPORTIONAL, times, [law.sign * law.kp(t) for t in times],

@@ -7,6 +7,10 @@ A run integrates the reduced state ``(x, y, theta, p1, p2, c, c')`` of
 * ``PID``: c'' = kp e + ki int e dt + kd theta' (the integral is an extra state component);
 * ``Prescribed``: c(t) = offset + amplitude sin(frequency t + phase), evaluated exactly;
 * ``NoControl``: c frozen at its initial value.
+* ``Waypoints``: the PID law on the line-of-sight heading of :mod:`headway.control.guidance`,
+  recomputed from the position of the cart's centre of mass at every controller tick and held in
+  between (ticks are integration boundaries); the run ends at the first tick after the last
+  waypoint is reached (``stop_when_done``), or at ``t_final``.
 
 Gain and setpoint steps are integration boundaries. ``c = "auto"`` (closed loop only) replaces
 the initial offset by the judicious value of :func:`judicious_offset`.
@@ -20,12 +24,14 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ..control.laws import PID, NoControl, Prescribed, Proportional
+from ..control.laws import PID, NoControl, Prescribed, Proportional, Waypoints
+from ..control.schedules import Schedule
 from ..models import cart as model
 from .integrate import integrate_segments, output_times
 from .result import Result
 
-__all__ = ["CartInitial", "CartNumerics", "simulate_cart", "simulate_cart_unreduced", "judicious_offset", "JudiciousOffset"]
+__all__ = ["CartInitial", "CartNumerics", "simulate_cart", "simulate_cart_unreduced", "judicious_offset", "JudiciousOffset",
+           "default_tick", "initial_heading_setpoint"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +67,9 @@ class CartNumerics:
         DOP853 tolerances. The defaults reproduce closed forms to about 1e-10.
     c_limit : float
         A run whose |c| exceeds this offset (L) is stopped with status ``"diverged"``.
+    rail : bool
+        ``c_limit`` is the end of the mass's travel (``vehicle.c_max``), not only a divergence
+        guard: the reason then says so.
     chunk : float
         Restart boundary every ``chunk`` time units for progress and divergence checks (T).
     max_step : float
@@ -73,14 +82,49 @@ class CartNumerics:
     rtol: float = 1e-10
     atol: float = 1e-12
     c_limit: float = 100.0
+    rail: bool = False
     chunk: float = 50.0
     max_step: float = 5.0
 
 
-def _segment_rhs(p: model.CartParameters, control, t_start: float):
-    """The right-hand side valid on a segment starting at ``t_start``."""
+class _Tracker:
+    """Guidance state of one waypoint run: the waypoint steered to and the held desired heading."""
+
+    def __init__(self, control: Waypoints):
+        self.control = control
+        self.index = 0
+        self.theta_d = math.nan
+        self.done = False
+        self.log: list[tuple[float, int, float]] = []  # (tick time, waypoint index, theta_d)
+
+    def update(self, t: float, y) -> float:
+        if not self.log or self.control.is_tick(t):
+            out = self.control.guidance(self.index, float(y[0]), float(y[1]), float(y[2]))
+            self.index, self.theta_d, self.done = out.waypoint_index, out.theta_desired, out.done
+            self.log.append((t, self.index, self.theta_d))
+        return self.theta_d
+
+    def at(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Waypoint index and desired heading in force at times ``t`` (right-continuous)."""
+        tt = np.array([e[0] for e in self.log])
+        i = np.clip(np.searchsorted(tt, np.asarray(t) + 1e-9, side="right") - 1, 0, len(tt) - 1)
+        return np.array([e[1] for e in self.log])[i], np.array([e[2] for e in self.log])[i]
+
+
+def _segment_rhs(p: model.CartParameters, control, t_start: float, y_start=None, tracker: _Tracker | None = None):
+    """The right-hand side valid on a segment starting at ``t_start`` in state ``y_start``."""
     deriv = model.state_derivative
-    if isinstance(control, PID):
+    if isinstance(control, Waypoints):
+        kp = control.sign * control.kp(t_start)
+        ki, kd = control.sign * control.ki, control.sign * control.kd
+        th_d = tracker.update(t_start, y_start)
+
+        def f(t, y):
+            th_dot = model.velocities(p, y[3], y[4], y[5], y[6])[0]
+            e = y[2] - th_d
+            return (*deriv(p, y[:7], kp * e + ki * y[7] + kd * th_dot), e)
+
+    elif isinstance(control, PID):
         kp = control.sign * control.kp(t_start)
         ki, kd = control.sign * control.ki, control.sign * control.kd
         th_d = control.heading(t_start)
@@ -120,21 +164,32 @@ def _initial_state(p, init: CartInitial, control, c0: float):
     elif isinstance(control, NoControl):
         c_dot = 0.0
     y0 = model.state_from_velocities(p, init.x, init.y, init.theta, init.u, init.omega, c0, c_dot)
-    return np.append(y0, 0.0) if isinstance(control, PID) else y0
+    return np.append(y0, 0.0) if isinstance(control, (PID, Waypoints)) else y0
 
 
 def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=None):
     y0 = _initial_state(p, init, control, c0)
     events = control.breakpoints(0.0, float(t_out[-1]))
     limit = num.c_limit
+    tracker = _Tracker(control) if isinstance(control, Waypoints) else None
 
     def check(t, y):
         if abs(y[5]) > limit:
+            if num.rail:
+                return (f"the mass reached the end of its rail, |c| = {limit:g}, at t = {t:.6g} (a heading held "
+                        "off the cruise heading makes it drift: see headway.navigation.cart)")
             return f"|c| = {abs(y[5]):.4g} exceeded c_limit = {limit:g} at t = {t:.6g}"
         return ""
 
-    return integrate_segments(
-        lambda t0: _segment_rhs(p, control, t0),
+    stop = None
+    if tracker is not None and control.stop_when_done:
+        def stop(t, y):
+            if tracker.done:
+                return f"mission complete: all {len(control.guidance.waypoints)} waypoints reached by t = {t:.6g}"
+            return ""
+
+    res = integrate_segments(
+        lambda t0, ys: _segment_rhs(p, control, t0, ys, tracker),
         y0,
         t_out,
         events,
@@ -144,7 +199,27 @@ def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=N
         progress=progress,
         chunk=num.chunk,
         max_step=num.max_step,
+        stop=stop,
     )
+    res.tracker = tracker
+    return res
+
+
+def default_tick(p: model.CartParameters, kp: float) -> float:
+    """Default controller tick (T): 1/40 of the period of the linearised heading oscillation.
+
+    While the cart is slow, B theta' + m (a+b) c' ~ 0, so c'' = kp (theta - theta_d) makes theta
+    oscillate at omega_n = sqrt(|m (a+b)| kp / B). The tick scales as 1/sqrt(kp), like every time
+    of the kp-rescaling symmetry, so a waypoint mission flown at another gain traverses the same
+    path (the gain-to-speed law of :mod:`headway.navigation.speed` holds exactly).
+    """
+    k = abs(p.m * (p.a + p.b)) * abs(kp) / p.B
+    return 2.0 * math.pi / math.sqrt(k) / 40.0 if k > 0 else 1.0
+
+
+def initial_heading_setpoint(init: CartInitial, control: Waypoints) -> float:
+    """The line-of-sight heading at the start (rad): the setpoint of the start from rest."""
+    return control.guidance(0, init.x, init.y, init.theta).theta_desired
 
 
 @dataclass(frozen=True)
@@ -282,11 +357,19 @@ def simulate_cart(
     offset used), every parameter and the numerics.
     """
     num = numerics or CartNumerics()
+    if isinstance(control, Waypoints):
+        control = replace(control, guidance=control.guidance.starting_at(initial.x, initial.y),
+                          tick=control.tick or default_tick(params, control.kp(0.0)))
     attrs = {"vehicle": "cart", **params.as_dict(), "law": control.name}
     if initial.c == "auto":
-        if not isinstance(control, Proportional):
-            raise ValueError('initial.c = "auto" needs control.law = "proportional"')
-        found = judicious_offset(params, initial, control, num)
+        if isinstance(control, Waypoints):
+            # judicious for the first leg: the start from rest is a step onto its heading
+            start = Proportional(control.kp, Schedule.constant(initial_heading_setpoint(initial, control)), control.sign)
+        elif isinstance(control, Proportional):
+            start = control
+        else:
+            raise ValueError('initial.c = "auto" needs control.law = "proportional" or "waypoints"')
+        found = judicious_offset(params, initial, start, num)
         c0 = found.value
         attrs.update(
             c0_auto=1,
@@ -300,7 +383,7 @@ def simulate_cart(
         attrs["c0_auto"] = 0
     t_out = output_times(num.t_final, num.output_dt)
     res = _integrate(params, initial, control, num, c0, t_out, progress)
-    series = _series(params, control, res.t, res.y)
+    series = _series(params, control, res.t, res.y, res.tracker)
     if isinstance(control, Prescribed):
         c0 = control.value(0.0)
     attrs.update(c0=c0, **{f"initial_{k}": v for k, v in asdict(initial).items() if k != "c"})
@@ -308,16 +391,22 @@ def simulate_cart(
     attrs["n_rhs"] = res.n_rhs
     if isinstance(control, Proportional):
         attrs.update(kp_schedule=control.kp.to_pairs(), heading_schedule=control.heading.to_pairs(), kp_sign=control.sign)
-    if isinstance(control, PID):
+    if isinstance(control, (PID, Waypoints)):
         attrs.update(ki=control.ki, kd=control.kd)
+    if isinstance(control, Waypoints):
+        g = control.guidance
+        attrs.update(kp_schedule=control.kp.to_pairs(), kp_sign=control.sign, waypoints=[list(w) for w in g.waypoints],
+                     acceptance_radius=g.acceptance_radius, lookahead=g.lookahead, tick=control.tick,
+                     stop_when_done=int(control.stop_when_done),
+                     waypoints_reached=int(series["waypoint_index"][-1]) if len(res.t) else 0)
     elif isinstance(control, Prescribed):
         attrs.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
     return Result("cart", res.t, series, attrs, res.status, res.reason)
 
 
-def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
+def _series(p: model.CartParameters, control, t, y, tracker: _Tracker | None = None) -> dict[str, np.ndarray]:
     x, yy, th, p1, p2, c, cd = (y[:, i].copy() for i in range(7))
-    extra = {"heading_error_integral": y[:, 7].copy()} if isinstance(control, PID) else {}
+    extra = {"heading_error_integral": y[:, 7].copy()} if isinstance(control, (PID, Waypoints)) else {}
     if isinstance(control, Prescribed):
         c = np.array([control.value(s) for s in t])
         cd = np.array([control.rate(s) for s in t])
@@ -325,7 +414,12 @@ def _series(p: model.CartParameters, control, t, y) -> dict[str, np.ndarray]:
         cd = np.zeros_like(cd)
     omega, u = model.velocities(p, p1, p2, c, cd)
     xd, yd = model.centre_of_mass_velocity(p, th, u, omega)
-    if isinstance(control, Proportional):
+    if isinstance(control, Waypoints):
+        idx, th_d = tracker.at(t) if len(t) else (np.zeros(0, int), np.zeros(0))
+        kp = np.array([control.kp(s) for s in t])
+        extra["waypoint_index"] = idx.astype(int)
+        extra["cross_track_error"] = np.array([control.guidance.cross_track(int(i), a, b) for i, a, b in zip(idx, x, yy)])
+    elif isinstance(control, Proportional):
         th_d = np.array([control.heading(s) for s in t])
         kp = np.array([control.kp(s) for s in t])
     else:
@@ -376,7 +470,7 @@ def simulate_cart_unreduced(
     par = (p.a, p.b, p.M, p.J, p.m)
     if initial.c == "auto":
         raise ValueError('initial.c = "auto" is not supported here; give the number')
-    if isinstance(control, PID):
+    if isinstance(control, (PID, Waypoints)):
         raise ValueError("the unreduced verification integrator supports the P, prescribed and frozen laws only")
     c0, cd0 = float(initial.c), initial.c_dot
     if isinstance(control, Prescribed):
@@ -385,7 +479,7 @@ def simulate_cart_unreduced(
     xd0, yd0 = model.centre_of_mass_velocity(p, th0, initial.u, initial.omega)
     y0 = np.array([initial.x, initial.y, th0, xd0, yd0, initial.omega, c0, cd0], dtype=float)
 
-    def rhs_for(t0):
+    def rhs_for(t0, y_start):
         def f(t, s):
             x, y, th, xd, yd, thd, c, cd = s
             if isinstance(control, Prescribed):

@@ -19,7 +19,16 @@ Controller (camber rate ``ds/dt``, length/time):
   located inside their step (regula falsi on the RK step) and made boundaries of
   integration;
 * ``"prescribed"``: ``s(t) = offset + amplitude sin(frequency t + phase)``;
-* ``"none"``: frozen shape.
+* ``"none"``: frozen shape;
+* ``"pid"``: ``sign (kp e + ki int e dt + kd theta')``, integral and heading rate sampled at
+  controller ticks;
+* ``"waypoints"``: the PID law on the line-of-sight heading of ``waypoints`` (a
+  :class:`~headway.control.guidance.LineOfSight`), recomputed from the centroid at every tick;
+  the run ends at the first tick after the last waypoint is reached (``stop_when_done``).
+
+Every feedback law acts on the heading error clipped to ``+-heading_error_max``: a large
+turn is then flown at a bounded camber rate ``kp heading_error_max`` (a single step of pi at
+kp = 12 without it does not converge under refinement).
 
 Output variables (sampled every ``output_dt``, names are a public contract),
 each at the sampling time just before any release at that time:
@@ -36,7 +45,10 @@ lab origin, recomputed from the far-field dipole and from Saffman/Kirchhoff
 integrals, independently of the velocity solve); ``kutta_residual``
 (:func:`~headway.models.foil.shedding.kutta_residual` just after the latest
 release, NaN before the first); ``energy`` (kinetic energy of body and fluid
-when no vortex exists, NaN otherwise).
+when no vortex exists, NaN otherwise); with ``law = "waypoints"`` also
+``waypoint_index`` (the waypoint steered to; the number of waypoints once all are
+reached) and ``cross_track_error`` (signed distance of the centroid from the current
+leg, positive to the left).
 
 Extra arrays: the final wake ``vortex_x, vortex_y, vortex_gamma, vortex_id`` on
 ``vortex``; the wake history ``wake_x, wake_y, wake_gamma, wake_id`` on
@@ -94,10 +106,19 @@ class FoilNumerics:
     family, r_c, k, a, eps0, rho : foil (see :class:`~headway.models.foil.dynamics.FoilModel`)
     theta, camber, u, v, omega : initial heading, camber and body-axes velocity of ``Z = 0``
         (with the shape at rest just before ``t = 0``; zero velocity: start from rest)
-    law : ``"proportional"``, ``"prescribed"`` or ``"none"``
+    law : ``"proportional"``, ``"pid"``, ``"waypoints"``, ``"prescribed"`` or ``"none"``
     kp : gain (length/(time rad)); heading : desired heading theta_d (rad)
     sign : +1 or -1, ``ds/dt = sign kp (theta - theta_d)``; +1 steers the default foil
     camber_max : saturation ``|s| <= camber_max``
+    heading_error_max : the heading error the feedback acts on is clipped to ``+-heading_error_max``
+        (rad; inf: none), which limits the camber rate to ``kp heading_error_max`` while keeping the
+        law's single time scale 1/kp (so the gain-to-speed symmetry holds)
+    ki, kd : integral (length/(time^2 rad)) and derivative (length/rad) gains of ``"pid"`` and
+        ``"waypoints"``: ``ds/dt = sign (kp e + ki int e dt + kd theta')``, ``e = theta - theta_d``;
+        the integral and the heading rate (backward difference over the last step) are sampled at
+        controller ticks and held in between, the proportional term is continuous
+    tick : controller tick (time, a multiple of dt; None: dt)
+    stop_when_done : ``"waypoints"``: end the run at the first tick after the last waypoint is reached
     offset, amplitude, frequency, phase : prescribed camber ``offset + amplitude sin(frequency t + phase)``
         (frequency in rad/time)
     shedding : release vortices or not
@@ -131,6 +152,11 @@ class FoilNumerics:
     heading: float = 0.3
     sign: int = 1
     camber_max: float = 0.3
+    heading_error_max: float = math.inf
+    ki: float = 0.0
+    kd: float = 0.0
+    tick: float | None = None
+    stop_when_done: bool = True
     offset: float = 0.0
     amplitude: float = 0.0
     frequency: float = 0.0
@@ -183,7 +209,9 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
                   theta: float = _D.theta, camber: float = _D.camber, u: float = _D.u, v: float = _D.v,
                   omega: float = _D.omega,
                   law: str = _D.law, kp=_D.kp, heading=_D.heading, sign: int = _D.sign,
-                  camber_max: float = _D.camber_max,
+                  camber_max: float = _D.camber_max, heading_error_max: float = _D.heading_error_max,
+                  ki: float = _D.ki, kd: float = _D.kd, waypoints=None, tick: float | None = _D.tick,
+                  stop_when_done: bool = _D.stop_when_done,
                   offset: float = _D.offset, amplitude: float = _D.amplitude, frequency: float = _D.frequency,
                   phase: float = _D.phase,
                   shedding: bool = _D.shedding, shedding_interval: float | None = _D.shedding_interval,
@@ -234,8 +262,12 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         ``"diverged"`` (with ``reason``; the samples up to the failure are kept).
     """
     wall0 = time.perf_counter()
-    if law not in ("proportional", "prescribed", "none"):
-        raise ValueError(f"law must be 'proportional', 'prescribed' or 'none', got {law!r}")
+    if law not in ("proportional", "pid", "waypoints", "prescribed", "none"):
+        raise ValueError(f"law must be 'proportional', 'pid', 'waypoints', 'prescribed' or 'none', got {law!r}")
+    if law == "waypoints" and waypoints is None:
+        raise ValueError("law = 'waypoints' needs waypoints= (a LineOfSight guidance)")
+    if not heading_error_max > 0:
+        raise ValueError(f"heading_error_max must be > 0 (rad), got {heading_error_max!r}")
     if integrator not in ("rk4", "rk2"):
         raise ValueError(f"integrator must be 'rk4' or 'rk2', got {integrator!r}")
     if sign not in (1, -1):
@@ -254,6 +286,8 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     q_out = _steps(output_dt, dt, "output_dt")
     wake_dt = 10 * output_dt if wake_output_dt is None else wake_output_dt
     q_wake = _steps(wake_dt, dt, "wake_output_dt")
+    q_tick = _steps(dt if tick is None else tick, dt, "tick")
+    feedback = law in ("proportional", "pid", "waypoints")
     rule = make_placement(placement, **(placement_params or {}))
     q_amal = _steps(amalgamation.interval, dt, "amalgamation.interval") if amalgamation is not None else 0
     model = FoilModel(family=family, r_c=r_c, k=k, a=a, eps0=eps0, rho=rho, body_momentum=body_momentum,
@@ -262,8 +296,33 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     if law == "prescribed":
         camber = offset + amplitude * math.sin(phase)
 
+    # sampled-data part of the controller: set at ticks, held in between
+    ctl = {"theta_d": hd_s(0.0), "held": 0.0, "integral": 0.0, "index": 0, "done": False,
+           "theta_prev": None}
+
+    def setpoint(t_seg):
+        return ctl["theta_d"] if law == "waypoints" else hd_s(t_seg)
+
     def free_rate(th, t_seg):
-        return sign * kp_s(t_seg) * (th - hd_s(t_seg))
+        e = min(max(th - setpoint(t_seg), -heading_error_max), heading_error_max)
+        return sign * (kp_s(t_seg) * e + ctl["held"])
+
+    def tick_update(st: FoilState, n: int):
+        """Controller tick at step ``n``: guidance, integral and heading rate are sampled."""
+        t = n * dt
+        if law == "waypoints":
+            zc = st.x0 + np.exp(1j * st.theta) * model.data(st.camber).centroid
+            out = waypoints(ctl["index"], zc.real, zc.imag, st.theta)
+            ctl.update(theta_d=out.theta_desired, index=out.waypoint_index, done=out.done)
+        if law in ("pid", "waypoints"):
+            e = st.theta - setpoint(t)
+            if ctl["theta_prev"] is not None:
+                ctl["integral"] += e * q_tick * dt
+                rate = (st.theta - ctl["theta_prev"][0]) / (t - ctl["theta_prev"][1])
+            else:
+                rate = 0.0
+            ctl["theta_prev"] = (st.theta, t)
+            ctl["held"] = ki * ctl["integral"] + kd * rate
 
     def control(t, th, s, t_seg, mode="sat"):
         """ds/dt; schedules are read at the start ``t_seg`` of the current piece.
@@ -291,9 +350,13 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         if n_start >= n_steps:
             raise ValueError(f"t_final = {t_final!r} must be later than initial_state.t = {state.t!r}")
         state = state.with_(t=n_start * dt)
+    if waypoints is not None:
+        zc0 = state.x0 + np.exp(1j * state.theta) * model.data(state.camber).centroid
+        waypoints = waypoints.starting_at(zc0.real, zc0.imag)
     breaks = sorted(set(kp_s.breakpoints(0.0, t_final) + hd_s.breakpoints(0.0, t_final)))
 
-    rec = {name: [] for name in OUTPUT_VARIABLES}
+    names = OUTPUT_VARIABLES + (("waypoint_index", "cross_track_error") if law == "waypoints" else ())
+    rec = {name: [] for name in names}
     t_rec: list[float] = []
     wake_t: list[float] = []
     wake: list[tuple] = []
@@ -323,14 +386,16 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
             circ = 0.0
             energy = kinetic_energy(model, st.camber, U, Om, sdot)
         vals = dict(
-            x=zc.real, y=zc.imag, theta=st.theta, theta_desired=hd_s(t) if law == "proportional" else math.nan,
-            kp=kp_s(t) if law == "proportional" else math.nan, camber=st.camber, camber_rate=sdot,
+            x=zc.real, y=zc.imag, theta=st.theta, theta_desired=setpoint(t) if feedback else math.nan,
+            kp=kp_s(t) if feedback else math.nan, camber=st.camber, camber_rate=sdot,
             u=U.real, v=U.imag, omega=Om, speed=abs(centroid_velocity(model, st.camber, U, Om, sdot)),
             origin_x=st.x0.real, origin_y=st.x0.imag, n_vortices=st.n_vortices, n_removed=st.n_removed,
             circulation_total=circ, bound_circulation=-float(np.sum(st.gamma)), impulse_x=P.real,
             impulse_y=P.imag, angular_impulse=L, kutta_residual=last_residual, energy=energy,
             n_amalgamated=n_amalgamated,
         )
+        if law == "waypoints":
+            vals.update(waypoint_index=ctl["index"], cross_track_error=waypoints.cross_track(ctl["index"], zc.real, zc.imag))
         for key, val in vals.items():
             rec[key].append(float(val))
         t_rec.append(t)
@@ -426,6 +491,10 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     try:
         for n in range(n_start, n_steps):
             t_n = n * dt
+            if n % q_tick == 0 and law in ("pid", "waypoints"):
+                if law == "waypoints" and ctl["done"] and stop_when_done:
+                    break
+                tick_update(state, n)
             if n % q_out == 0:
                 speed = record(state, n)
                 if progress is not None:
@@ -455,7 +524,12 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
                 n_amalgamated += int(n_gone)
             if state.n_vortices > max_vortices:
                 raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
-        n = n_steps
+        else:
+            n = n_steps
+        if n < n_steps:
+            reason = f"mission complete: all {len(waypoints.waypoints)} waypoints reached by t = {n * dt:.6g}"
+        if n % q_tick == 0 and law in ("pid", "waypoints"):
+            tick_update(state, n)  # the last sample is a tick too
         speed = record(state, n)
         if n % q_wake == 0:
             record_wake(state, n)
@@ -469,7 +543,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     # keep only complete records (a failure inside record() may leave a partial row)
     n_ok = min(len(t_rec), *(len(vv) for vv in rec.values()))
     series = {key: np.asarray(vv[:n_ok], dtype=float) for key, vv in rec.items()}
-    for key in ("n_vortices", "n_removed", "n_amalgamated"):
+    for key in ("n_vortices", "n_removed", "n_amalgamated") + (("waypoint_index",) if law == "waypoints" else ()):
         series[key] = series[key].astype(int)
 
     z_final = lab_vortex_positions(model, state)
@@ -503,6 +577,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     params.update(
         family=family, r_c=r_c, k=k, a=a, eps0=eps0, rho=rho, theta=theta, camber=camber, u=u, v=v,
         omega=omega, law=law, kp=kp_s.to_pairs(), heading=hd_s.to_pairs(), sign=sign, camber_max=camber_max,
+        heading_error_max=heading_error_max, ki=ki, kd=kd, tick=q_tick * dt, stop_when_done=bool(stop_when_done),
         offset=offset, amplitude=amplitude, frequency=frequency, phase=phase, shedding=bool(shedding),
         shedding_interval=interval, placement=placement, placement_params=dict(placement_params or {}),
         placement_rule=repr(rule), t_final=t_final, dt=dt, output_dt=output_dt, integrator=integrator,
@@ -510,6 +585,10 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         max_vortices=max_vortices, wake_output_dt=wake_dt,
         body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
         amalgamation=repr(amalgamation) if amalgamation is not None else "",
+        waypoints=[list(w) for w in waypoints.waypoints] if waypoints is not None else "",
+        acceptance_radius=waypoints.acceptance_radius if waypoints is not None else math.nan,
+        lookahead=waypoints.lookahead if waypoints is not None else math.nan,
+        waypoints_reached=int(ctl["index"]) if law == "waypoints" else 0,
         n_shed=state.n_shed, wall_time_s=time.perf_counter() - wall0, status=status,
     )
     return Result(kind="foil", t=np.asarray(t_rec[:n_ok], dtype=float), series=series, attrs=params,

@@ -4,7 +4,10 @@ The integrator knows nothing about wheels or vortices: it advances ``y' = f(t, y
 Dormand-Prince 8(5,3) method (Hairer's DOP853 through :class:`scipy.integrate.ode`), restarts at
 every event time (a setpoint or gain step is a discontinuity of the right-hand side, so it must
 be a boundary, never something the step-size control stumbles over), samples the solution at the
-requested output times, and stops cleanly when a user check reports divergence.
+requested output times, and stops cleanly when a user check reports divergence (or when a stop
+test reports that the run is over, e.g. a mission is complete). The right-hand side of a segment
+is built from the state at its start, so sampled-data controllers (a guidance law evaluated at
+controller ticks) are segments too.
 """
 from __future__ import annotations
 
@@ -43,7 +46,7 @@ class Integration:
 
 
 def integrate_segments(
-    rhs_for_segment: Callable[[float], Callable[[float, np.ndarray], Sequence[float]]],
+    rhs_for_segment: Callable[[float, np.ndarray], Callable[[float, np.ndarray], Sequence[float]]],
     y0: np.ndarray,
     t_out: np.ndarray,
     events: Sequence[float] = (),
@@ -55,14 +58,16 @@ def integrate_segments(
     max_steps: int = 10_000_000,
     max_step: float = 0.0,
     chunk: float | None = None,
+    stop: Callable[[float, np.ndarray], str] | None = None,
 ) -> Integration:
     """Integrate from ``t_out[0]`` through all output times, restarting at each event.
 
     Parameters
     ----------
     rhs_for_segment : callable
-        ``rhs_for_segment(t_start)`` returns the right-hand side ``f(t, y)`` valid on the segment
-        that starts at ``t_start`` (so piecewise-constant inputs are frozen per segment).
+        ``rhs_for_segment(t_start, y_start)`` returns the right-hand side ``f(t, y)`` valid on the
+        segment that starts at ``t_start`` in state ``y_start`` (so piecewise-constant inputs,
+        including those a controller computes from the state at a tick, are frozen per segment).
     y0 : array
         State at ``t_out[0]``.
     t_out : array
@@ -82,6 +87,10 @@ def integrate_segments(
     chunk : float, optional
         Extra restart boundaries every ``chunk`` time units (bounds the work between progress
         updates and divergence checks on long runs with sparse output).
+    stop : callable, optional
+        ``stop(t, y)`` is called at every internal boundary and returns a non-empty reason when the
+        run is over; it then ends with status ``"completed"``, that reason, and a last sample at
+        the boundary (appended to the output times if it is not one of them).
     """
     t_out = np.asarray(t_out, dtype=float)
     t0, t1 = float(t_out[0]), float(t_out[-1])
@@ -97,13 +106,21 @@ def integrate_segments(
     n_rhs = 0
     i_out = 1
     status, reason = "completed", ""
+    last: tuple[float, np.ndarray] | None = None  # a final sample off the output grid (stop)
     if check is not None:
         reason = check(t0, y)
         if reason:
             return Integration(t_out[:1], ys[:1], "diverged", reason, 0, bounds)
 
     for a, b in zip(edges[:-1], edges[1:]):
-        f = rhs_for_segment(a)
+        if stop is not None and a > t0:
+            why = stop(a, y)
+            if why:
+                reason = why
+                if abs(t_out[i_out - 1] - a) > 1e-12 * max(1.0, abs(a)):
+                    last = (a, y.copy())
+                break
+        f = rhs_for_segment(a, y)
         counter = [0]
 
         def g(t, yy, f=f, counter=counter):
@@ -142,4 +159,9 @@ def integrate_segments(
         n_rhs += counter[0]
         if status != "completed":
             break
+    if last is not None:
+        if progress is not None:
+            progress(last[0])
+        return Integration(np.append(t_out[:i_out], last[0]), np.vstack([ys[:i_out], last[1]]), status, reason,
+                           n_rhs, bounds)
     return Integration(t_out[:i_out], ys[:i_out], status, reason, n_rhs, bounds)
