@@ -22,3 +22,7 @@ def test_readme_python_example_runs(tmp_path, monkeypatch):
     # the comment in the README states the judicious offset and the speed: keep them true
     assert abs(res.attrs["c0"] + 1.76781) < 1e-5
     assert abs(res.final("speed") - 0.05825) < 1e-5
+    # the waypoint example: the mass ends where the cruise invariant puts it, -A d / (m (a + b))
+    mission = ns["mission"]
+    assert mission.reason.startswith("mission complete")
+    assert abs(mission.final("c") - (-5.5 * 0.5 / 2.5)) < 0.02 * 1.1

@@ -20,7 +20,7 @@ import math
 from types import SimpleNamespace
 
 from ..control.laws import PID, Prescribed, Proportional, Waypoints
-from .scenario import Scenario, ScenarioError, _control, _number, _table
+from .scenario import Scenario, ScenarioError, _control, _number, _speed_request, _table
 
 __all__ = ["parse_foil", "simulate_foil_scenario"]
 
@@ -134,8 +134,8 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     if not all(math.isfinite(v) for v in kw.values() if isinstance(v, float)):
         raise ScenarioError("<scenario>", kw, "all numbers must be finite")  # pragma: no cover
     numerics = SimpleNamespace(t_final=t_final, dt=dt, output_dt=output_dt, integrator=integ)
-    speed = float(con["speed"]) if "speed" in con else None
-    return Scenario("foil", kw, None, control, numerics, None, source, raw, speed)
+    speed, speed_s = _speed_request(con)
+    return Scenario("foil", kw, None, control, numerics, None, source, raw, speed, speed_s)
 
 
 def simulate_foil_scenario(scenario: Scenario, progress=None):

@@ -72,6 +72,7 @@ class Scenario:
     source: str = ""
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     speed: float | None = None  # control.speed: a requested asymptotic speed (the gain is chosen)
+    speed_schedule: Any = None  # control.speed as a Schedule (steps: gain steps, foil only)
 
 
 # -- small validators -------------------------------------------------------------------------
@@ -150,7 +151,7 @@ def _control(sec: dict, *, key: str = "control"):
         if "kp" in sec and "speed" in sec:
             raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
         if "speed" in sec:
-            _number(f"{key}.speed", sec["speed"], minimum=0.0, strict=True)
+            _schedule(f"{key}.speed", sec["speed"], positive=True)
             kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
         elif "kp" not in sec:
             raise ScenarioError(f"{key}.kp", None, "required by law = 'proportional' (a number or a schedule), or give control.speed")
@@ -166,7 +167,7 @@ def _control(sec: dict, *, key: str = "control"):
         if "kp" in sec and "speed" in sec:
             raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
         if "speed" in sec:
-            _number(f"{key}.speed", sec["speed"], minimum=0.0, strict=True)
+            _schedule(f"{key}.speed", sec["speed"], positive=True)
             kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
         elif "kp" not in sec:
             raise ScenarioError(f"{key}.kp", None, "required by law = 'waypoints' (a number or a schedule), or give control.speed")
@@ -202,6 +203,14 @@ def _control(sec: dict, *, key: str = "control"):
     else:
         ctl = NoControl()
     return ctl, used
+
+
+def _speed_request(con: dict):
+    """``control.speed`` as (its first value, its Schedule), or (None, None)."""
+    if "speed" not in con:
+        return None, None
+    sched = _schedule("control.speed", con["speed"], positive=True)
+    return sched.values[0], sched
 
 
 def _check_unused(sec: dict, used: set[str], law: str, key: str = "control"):
@@ -269,8 +278,12 @@ def _cart(raw: dict, source: str) -> Scenario:
                 raise ScenarioError(f"control.waypoints[{exc.index}]", list(exc.waypoint), str(exc)) from None
     rail = "c_max" in veh and c_limit == float(veh["c_max"])
     numerics = CartNumerics(t_final=t_final, output_dt=output_dt, rtol=rtol, atol=atol, c_limit=c_limit, rail=rail)
-    speed = float(con["speed"]) if "speed" in con else None
-    return Scenario("cart", vehicle, initial, control, numerics, None, source, raw, speed)
+    speed, speed_s = _speed_request(con)
+    if speed_s is not None and not speed_s.is_constant():
+        raise ScenarioError("control.speed", con["speed"],
+                            "a speed schedule is a gain schedule, and the cart's speed is set during its start from "
+                            "rest: once it cruises a gain step changes nothing (docs/navigation.md); give one speed")
+    return Scenario("cart", vehicle, initial, control, numerics, None, source, raw, speed, speed_s)
 
 
 # -- entry points -----------------------------------------------------------------------------
@@ -319,6 +332,15 @@ def load_scenario(path) -> Scenario:
     return parse_scenario(raw, str(path))
 
 
+def _first_speed(raw: dict, speed: float) -> dict:
+    """The scenario as calibrated: a speed schedule is replaced by its first value."""
+    import copy
+
+    out = copy.deepcopy(raw)
+    out["control"]["speed"] = speed
+    return out
+
+
 def simulate(scenario: Scenario, progress=None):
     """Run a validated scenario and return its :class:`~headway.simulation.result.Result`.
 
@@ -334,12 +356,16 @@ def simulate(scenario: Scenario, progress=None):
         from ..navigation.speed import SpeedRequestError, gain_for_speed
 
         try:
-            kp, sm = gain_for_speed(scenario.raw, scenario.speed)
+            kp, sm = gain_for_speed(_first_speed(scenario.raw, scenario.speed), scenario.speed)
         except SpeedRequestError as exc:
             raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
         raw = copy.deepcopy(scenario.raw)
         raw["control"].pop("speed")
         raw["control"]["kp"] = kp
+        sched = scenario.speed_schedule
+        if sched is not None and not sched.is_constant():
+            # a change of desired speed mid-run is a gain step
+            raw["control"]["kp"] = [[t, sm.gain(v)] for t, v in zip(sched.times, sched.values)]
         scaled = {}
         if scenario.kind == "foil":
             # The foil's law has the single time scale 1/kp, but its fixed steps and releases do

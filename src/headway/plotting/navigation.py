@@ -454,8 +454,10 @@ def navigation_figure(results, labels: Sequence[str] | None = None, *, wake: boo
     x0, x1 = allx.min() - pad_r, allx.max() + pad_r
     y0, y1 = ally.min() - pad_r, ally.max() + pad_r
     span = max(x1 - x0, y1 - y0, 1e-9)
-    pad = 0.06 * span
-    x0, x1, y0, y1 = x0 - pad, x1 + pad, y0 - pad, y1 + pad
+    px = py = 0.06 * span
+    if not equal_aspect:  # each axis framed on its own extent
+        px, py = 0.06 * max(x1 - x0, 1e-9), 0.15 * max(y1 - y0, 1e-9)
+    x0, x1, y0, y1 = x0 - px, x1 + px, y0 - py, y1 + py
     gmax = max((np.nanmax(np.abs(g)) for _, _, g in wakes if np.isfinite(g).any()), default=1.0)
     for wx, wy, wg in wakes:
         coll = draw_wake(ax_p, wx, wy, wg, scale=gmax)
@@ -540,7 +542,7 @@ def navigation_figure(results, labels: Sequence[str] | None = None, *, wake: boo
         ax_v.set_ylim(bottom=0)
     ax_v.set_ylabel("speed (length/time)", fontsize=10)
     ax_v.set_title("(b) speed", loc="left", fontsize=11)
-    ax_v.legend(fontsize=8.5, loc="lower right", framealpha=0.92)
+    ax_v.legend(fontsize=8.5, loc="best", framealpha=0.92)
 
     ax_h.set_ylabel("heading (rad)", fontsize=10)
     ax_h.set_title("(c) heading, unwrapped", loc="left", fontsize=11)
