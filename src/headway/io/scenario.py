@@ -130,6 +130,23 @@ def _schedule(key: str, v: Any, *, positive: bool = False) -> Schedule:
     return Schedule(tuple(times), tuple(values))
 
 
+def _gain(sec: dict, key: str, law: str):
+    """The gain schedule (or a placeholder when ``speed`` is requested) and ``kp_sign``."""
+    if "kp" in sec and "speed" in sec:
+        raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
+    if "speed" in sec:
+        _schedule(f"{key}.speed", sec["speed"], positive=True)
+        kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
+    elif "kp" not in sec:
+        raise ScenarioError(f"{key}.kp", None, f"required by law = {law!r} (a number or a schedule), or give {key}.speed")
+    else:
+        kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+    sign = sec.get("kp_sign", 1)
+    if sign not in (1, -1):
+        raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
+    return kp, sign
+
+
 def _control(sec: dict, *, key: str = "control"):
     law = sec.get("law", "proportional")
     if law not in _LAWS:
@@ -148,31 +165,12 @@ def _control(sec: dict, *, key: str = "control"):
         used |= {"kp", "heading", "kp_sign", "ki", "kd"}
         ctl = PID(kp, heading, float(sign), ki, kd)
     elif law == "proportional":
-        if "kp" in sec and "speed" in sec:
-            raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
-        if "speed" in sec:
-            _schedule(f"{key}.speed", sec["speed"], positive=True)
-            kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
-        elif "kp" not in sec:
-            raise ScenarioError(f"{key}.kp", None, "required by law = 'proportional' (a number or a schedule), or give control.speed")
-        else:
-            kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        kp, sign = _gain(sec, key, law)
         heading = _schedule(f"{key}.heading", sec.get("heading", 0.0))
-        sign = sec.get("kp_sign", 1)
-        if sign not in (1, -1):
-            raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
         used |= {"kp", "speed", "heading", "kp_sign"}
         ctl = Proportional(kp, heading, float(sign))
     elif law == "waypoints":
-        if "kp" in sec and "speed" in sec:
-            raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
-        if "speed" in sec:
-            _schedule(f"{key}.speed", sec["speed"], positive=True)
-            kp = Schedule.constant(1.0)  # replaced by the calibrated gain when the run starts
-        elif "kp" not in sec:
-            raise ScenarioError(f"{key}.kp", None, "required by law = 'waypoints' (a number or a schedule), or give control.speed")
-        else:
-            kp = _schedule(f"{key}.kp", sec["kp"], positive=True)
+        kp, sign = _gain(sec, key, law)
         pts = sec.get("waypoints")
         if not isinstance(pts, list) or not pts:
             raise ScenarioError(f"{key}.waypoints", pts, "required by law = 'waypoints': a non-empty list [[x, y], ...] (lab frame, length)")
@@ -184,9 +182,6 @@ def _control(sec: dict, *, key: str = "control"):
         radius = _number(f"{key}.acceptance_radius", sec.get("acceptance_radius", 1.0), minimum=0.0, strict=True)
         look = _number(f"{key}.lookahead", sec.get("lookahead", 4.0 * radius), minimum=0.0, strict=True)
         tick = _number(f"{key}.tick", sec["tick"], minimum=0.0, strict=True) if "tick" in sec else None
-        sign = sec.get("kp_sign", 1)
-        if sign not in (1, -1):
-            raise ScenarioError(f"{key}.kp_sign", sign, "must be 1 or -1")
         ki = _number(f"{key}.ki", sec.get("ki", 0.0), minimum=0.0)
         kd = _number(f"{key}.kd", sec.get("kd", 0.0), minimum=0.0)
         stop = sec.get("stop_when_done", True)
