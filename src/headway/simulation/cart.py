@@ -401,7 +401,11 @@ def simulate_cart(
                      waypoints_reached=int(series["waypoint_index"][-1]) if len(res.t) else 0)
     elif isinstance(control, Prescribed):
         attrs.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
-    return Result("cart", res.t, series, attrs, res.status, res.reason)
+    reason = res.reason
+    if isinstance(control, Waypoints) and res.status == "completed" and not reason:
+        reason = (f"time limit: {attrs['waypoints_reached']} of {len(control.guidance.waypoints)} waypoints reached "
+                  f"by t_final = {num.t_final:g}")
+    return Result("cart", res.t, series, attrs, res.status, reason)
 
 
 def _series(p: model.CartParameters, control, t, y, tracker: _Tracker | None = None) -> dict[str, np.ndarray]:

@@ -526,10 +526,13 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
                 raise OverflowError(f"{state.n_vortices} vortices exceed max_vortices = {max_vortices}")
         else:
             n = n_steps
-        if n < n_steps:
-            reason = f"mission complete: all {len(waypoints.waypoints)} waypoints reached by t = {n * dt:.6g}"
         if n % q_tick == 0 and law in ("pid", "waypoints"):
             tick_update(state, n)  # the last sample is a tick too
+        if law == "waypoints" and ctl["done"]:
+            reason = f"mission complete: all {len(waypoints.waypoints)} waypoints reached by t = {n * dt:.6g}"
+        elif law == "waypoints":
+            reason = (f"time limit: {ctl['index']} of {len(waypoints.waypoints)} waypoints reached by "
+                      f"t_final = {t_final:g}")
         speed = record(state, n)
         if n % q_wake == 0:
             record_wake(state, n)
