@@ -1,7 +1,6 @@
 """control.speed: the gain is chosen from the vehicle's exact gain-to-speed law."""
 import tomllib
 
-import numpy as np
 import pytest
 
 from headway import scenarios
@@ -56,20 +55,6 @@ def test_speed_with_a_multi_step_schedule_is_refused_clearly():
     assert exc.value.key == "control.speed" and "schedule" in str(exc.value)
 
 
-def test_a_speed_schedule_is_a_gain_schedule_for_the_foil(tmp_path, monkeypatch):
-    monkeypatch.setenv("HEADWAY_CACHE_DIR", str(tmp_path))
-    from headway.io.scenario import parse_scenario, simulate
-
-    raw = {"vehicle": {"kind": "foil"}, "control": {"speed": [[0.0, 0.5], [1.0, 0.25]], "heading": [[0.0, 0.3]]},
-           "shedding": {"interval": 0.02}, "simulation": {"t_final": 2.0, "dt": 0.02, "output_dt": 0.1}}
-    res = simulate(parse_scenario(raw))
-    kp = res["kp"]
-    early, late = kp[res.t < 0.99], kp[-1]  # the breakpoint is at t = 1 (not rescaled)
-    # speed = C kp: halving the requested speed halves the gain
-    assert np.all(early == early[0]) and late == pytest.approx(early[0] / 2, rel=1e-12)
-    assert res.attrs["kp_from_speed"] == pytest.approx(early[0])
-
-
 def test_a_speed_schedule_for_the_cart_is_refused():
     from headway.io.scenario import ScenarioError, parse_scenario
 
@@ -78,3 +63,13 @@ def test_a_speed_schedule_for_the_cart_is_refused():
     with pytest.raises(ScenarioError) as exc:
         parse_scenario(raw)
     assert exc.value.key == "control.speed" and "cruises" in str(exc.value)
+
+
+@pytest.mark.parametrize("later", [0.25, 1.0])
+def test_a_speed_change_mid_run_for_the_foil_is_refused(later):
+    from headway.io.scenario import ScenarioError, parse_scenario
+
+    raw = {"vehicle": {"kind": "foil"}, "control": {"speed": [[0.0, 0.5], [10.0, later]], "heading": [[0.0, 0.3]]}}
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(raw)
+    assert exc.value.key == "control.speed" and "out of reach" in str(exc.value)

@@ -135,6 +135,13 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
         raise ScenarioError("<scenario>", kw, "all numbers must be finite")  # pragma: no cover
     numerics = SimpleNamespace(t_final=t_final, dt=dt, output_dt=output_dt, integrator=integ)
     speed, speed_s = _speed_request(con)
+    if speed_s is not None and not speed_s.is_constant():
+        raise ScenarioError("control.speed", con["speed"],
+                            "a change of speed mid-run is out of reach by the gain: the foil's cruising speed is set "
+                            "by its start, not by the gain it cruises with. Measured (Fig. 2 foil, speed 0.49 at "
+                            "kp = 12): a gain step to 24 at t = 10 raises it to 0.54 (not 1.0), a step to 6 leaves "
+                            "it rising to 0.52 by t = 40, and nothing slows a foil in an ideal fluid (no drag). "
+                            "Give one speed (docs/navigation.md)")
     return Scenario("foil", kw, None, control, numerics, None, source, raw, speed, speed_s)
 
 

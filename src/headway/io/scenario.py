@@ -72,7 +72,7 @@ class Scenario:
     source: str = ""
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     speed: float | None = None  # control.speed: a requested asymptotic speed (the gain is chosen)
-    speed_schedule: Any = None  # control.speed as a Schedule (steps: gain steps, foil only)
+    speed_schedule: Any = None  # control.speed as a Schedule (one value: changes mid-run are refused)
 
 
 # -- small validators -------------------------------------------------------------------------
@@ -276,8 +276,9 @@ def _cart(raw: dict, source: str) -> Scenario:
     speed, speed_s = _speed_request(con)
     if speed_s is not None and not speed_s.is_constant():
         raise ScenarioError("control.speed", con["speed"],
-                            "a speed schedule is a gain schedule, and the cart's speed is set during its start from "
-                            "rest: once it cruises a gain step changes nothing (docs/navigation.md); give one speed")
+                            "a change of speed mid-run is out of reach by the gain: the cart's speed is set during its "
+                            "start from rest, and once it cruises a gain step changes nothing (docs/navigation.md); "
+                            "give one speed")
     return Scenario("cart", vehicle, initial, control, numerics, None, source, raw, speed, speed_s)
 
 
@@ -327,15 +328,6 @@ def load_scenario(path) -> Scenario:
     return parse_scenario(raw, str(path))
 
 
-def _first_speed(raw: dict, speed: float) -> dict:
-    """The scenario as calibrated: a speed schedule is replaced by its first value."""
-    import copy
-
-    out = copy.deepcopy(raw)
-    out["control"]["speed"] = speed
-    return out
-
-
 def simulate(scenario: Scenario, progress=None):
     """Run a validated scenario and return its :class:`~headway.simulation.result.Result`.
 
@@ -351,16 +343,12 @@ def simulate(scenario: Scenario, progress=None):
         from ..navigation.speed import SpeedRequestError, gain_for_speed
 
         try:
-            kp, sm = gain_for_speed(_first_speed(scenario.raw, scenario.speed), scenario.speed)
+            kp, sm = gain_for_speed(scenario.raw, scenario.speed)
         except SpeedRequestError as exc:
             raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
         raw = copy.deepcopy(scenario.raw)
         raw["control"].pop("speed")
         raw["control"]["kp"] = kp
-        sched = scenario.speed_schedule
-        if sched is not None and not sched.is_constant():
-            # a change of desired speed mid-run is a gain step
-            raw["control"]["kp"] = [[t, sm.gain(v)] for t, v in zip(sched.times, sched.values)]
         scaled = {}
         if scenario.kind == "foil":
             # The foil's law has the single time scale 1/kp, but its fixed steps and releases do
