@@ -112,3 +112,22 @@ def test_a_foil_mission_flies_at_the_requested_speed(tmp_path, monkeypatch):
     flown = np.sum(np.hypot(np.diff(r["x"][i:]), np.diff(r["y"][i:]))) / (r.t[-1] - r.t[i])
     assert flown == pytest.approx(0.6, rel=0.10)
     assert r.attrs["requested_speed"] == 0.6 and r.attrs["kp_from_speed"] > 0
+
+
+def test_amalgamation_is_a_shedding_key():
+    from headway.models.foil.amalgamation import Amalgamation
+
+    raw = _mission_raw(kp=12.0)
+    raw["shedding"]["amalgamation"] = True
+    assert parse_scenario(raw).vehicle["amalgamation"] == Amalgamation()
+    raw["shedding"]["amalgamation"] = {"distance": 6.0, "interval": 0.25}
+    am = parse_scenario(raw).vehicle["amalgamation"]
+    assert (am.distance, am.interval, am.ratio) == (6.0, 0.25, Amalgamation().ratio)
+    raw["shedding"]["amalgamation"] = {"interval": 0.015}
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(raw)
+    assert exc.value.key == "shedding.amalgamation.interval"
+    raw["shedding"]["amalgamation"] = {"radius": 1.0}
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(raw)
+    assert exc.value.key == "shedding.amalgamation.radius"

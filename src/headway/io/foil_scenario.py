@@ -9,7 +9,8 @@ The foil's keys (the public contract)::
                  pid: ki, kd; waypoints: waypoints, acceptance_radius, lookahead, tick
                  (default simulation.dt), stop_when_done, ki, kd,
                  prescribed: offset, amplitude, frequency, phase
-    [shedding]   enabled, interval, placement, removal = "delete" | "merge"
+    [shedding]   enabled, interval, placement, removal = "delete" | "merge",
+                 amalgamation = true | {distance, ratio, interval}   (far-wake amalgamation)
     [simulation] t_final, dt, output_dt
 
 Errors raise :class:`~headway.io.scenario.ScenarioError` naming the dotted key.
@@ -28,7 +29,8 @@ _VEHICLE = {"kind", "family", "r_c", "k", "a", "eps0", "body_momentum"}
 _INITIAL = {"theta", "camber", "u", "v", "omega"}
 _CONTROL = {"law", "kp", "speed", "heading", "kp_sign", "camber_max", "heading_error_max", "offset", "amplitude",
             "frequency", "phase", "ki", "kd", "waypoints", "acceptance_radius", "lookahead", "tick", "stop_when_done"}
-_SHEDDING = {"enabled", "interval", "placement", "removal"}
+_SHEDDING = {"enabled", "interval", "placement", "removal", "amalgamation"}
+_AMALGAMATION = {"distance", "ratio", "interval"}
 _SIMULATION = {"t_final", "dt", "output_dt", "integrator"}
 
 
@@ -131,6 +133,23 @@ def parse_foil(raw: dict, source: str = "") -> Scenario:
     if removal not in ("delete", "merge"):
         raise ScenarioError("shedding.removal", removal, "must be 'delete' or 'merge' (a vortex that reaches the body)")
     kw.update(shedding=enabled, shedding_interval=interval, placement=placement, removal=removal)
+    amal = shd.get("amalgamation", False)
+    if amal is not False:
+        from ..models.foil.amalgamation import Amalgamation
+
+        if amal is True:
+            amal = {}
+        if not isinstance(amal, dict):
+            raise ScenarioError("shedding.amalgamation", amal, "must be true, false or a table {distance, ratio, interval}")
+        for k in amal:
+            if k not in _AMALGAMATION:
+                raise ScenarioError(f"shedding.amalgamation.{k}", amal[k],
+                                    f"unknown key; allowed keys: {', '.join(sorted(_AMALGAMATION))}")
+        d = Amalgamation()
+        vals = {k: _number(f"shedding.amalgamation.{k}", amal.get(k, getattr(d, k)), minimum=0.0, strict=True)
+                for k in sorted(_AMALGAMATION)}
+        _multiple("shedding.amalgamation.interval", vals["interval"], dt)
+        kw["amalgamation"] = Amalgamation(**vals)
     if not all(math.isfinite(v) for v in kw.values() if isinstance(v, float)):
         raise ScenarioError("<scenario>", kw, "all numbers must be finite")  # pragma: no cover
     numerics = SimpleNamespace(t_final=t_final, dt=dt, output_dt=output_dt, integrator=integ)

@@ -366,6 +366,9 @@ def simulate(scenario: Scenario, progress=None):
             shd["interval"] = scaled["shedding_interval"]
             if kw.get("tick") is not None:
                 raw["control"]["tick"] = scaled["tick"] = kw["tick"] * f
+            if kw.get("amalgamation") is not None:
+                am = kw["amalgamation"]
+                shd["amalgamation"] = {"distance": am.distance, "ratio": am.ratio, "interval": am.interval * f}
         res = simulate(parse_scenario(raw, scenario.source), progress)
         res.attrs.update(requested_speed=scenario.speed, kp_from_speed=kp, speed_map_exponent=sm.exponent,
                          speed_map_coefficient=sm.coefficient, speed_map_kp_ref=sm.kp_ref,
