@@ -95,11 +95,14 @@ class _Tracker:
         self.index = 0
         self.theta_d = math.nan
         self.done = False
+        self.t_done = math.nan
         self.log: list[tuple[float, int, float]] = []  # (tick time, waypoint index, theta_d)
 
     def update(self, t: float, y) -> float:
         if not self.log or self.control.is_tick(t):
             out = self.control.guidance(self.index, float(y[0]), float(y[1]), float(y[2]))
+            if out.done and not self.done:
+                self.t_done = t
             self.index, self.theta_d, self.done = out.waypoint_index, out.theta_desired, out.done
             self.log.append((t, self.index, self.theta_d))
         return self.theta_d
@@ -185,7 +188,7 @@ def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=N
     if tracker is not None and control.stop_when_done:
         def stop(t, y):
             if tracker.done:
-                return f"mission complete: all {len(control.guidance.waypoints)} waypoints reached by t = {t:.6g}"
+                return f"mission complete: all {len(control.guidance.waypoints)} waypoints reached by t = {tracker.t_done:.6g}"
             return ""
 
     res = integrate_segments(
@@ -403,8 +406,11 @@ def simulate_cart(
         attrs.update(offset=control.offset, amplitude=control.amplitude, frequency=control.frequency, phase=control.phase)
     reason = res.reason
     if isinstance(control, Waypoints) and res.status == "completed" and not reason:
-        reason = (f"time limit: {attrs['waypoints_reached']} of {len(control.guidance.waypoints)} waypoints reached "
-                  f"by t_final = {num.t_final:g}")
+        n_wp = len(control.guidance.waypoints)
+        if res.tracker.done:
+            reason = f"mission complete: all {n_wp} waypoints reached by t = {res.tracker.t_done:.6g}"
+        else:
+            reason = f"time limit: {attrs['waypoints_reached']} of {n_wp} waypoints reached by t_final = {num.t_final:g}"
     return Result("cart", res.t, series, attrs, res.status, reason)
 
 

@@ -115,7 +115,7 @@ class FoilNumerics:
         law's single time scale 1/kp (so the gain-to-speed symmetry holds)
     ki, kd : integral (length/(time^2 rad)) and derivative (length/rad) gains of ``"pid"`` and
         ``"waypoints"``: ``ds/dt = sign (kp e + ki int e dt + kd theta')``, ``e = theta - theta_d``;
-        the integral and the heading rate (backward difference over the last step) are sampled at
+        the integral and the heading rate (backward difference over the last tick) are sampled at
         controller ticks and held in between, the proportional term is continuous
     tick : controller tick (time, a multiple of dt; None: dt)
     stop_when_done : ``"waypoints"``: end the run at the first tick after the last waypoint is reached
@@ -298,7 +298,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
 
     # sampled-data part of the controller: set at ticks, held in between
     ctl = {"theta_d": hd_s(0.0), "held": 0.0, "integral": 0.0, "index": 0, "done": False,
-           "theta_prev": None}
+           "theta_prev": None, "t_done": math.nan}
 
     def setpoint(t_seg):
         return ctl["theta_d"] if law == "waypoints" else hd_s(t_seg)
@@ -313,6 +313,8 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         if law == "waypoints":
             zc = st.x0 + np.exp(1j * st.theta) * model.data(st.camber).centroid
             out = waypoints(ctl["index"], zc.real, zc.imag, st.theta)
+            if out.done and not ctl["done"]:
+                ctl["t_done"] = t
             ctl.update(theta_d=out.theta_desired, index=out.waypoint_index, done=out.done)
         if law in ("pid", "waypoints"):
             e = st.theta - setpoint(t)
@@ -529,7 +531,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         if n % q_tick == 0 and law in ("pid", "waypoints"):
             tick_update(state, n)  # the last sample is a tick too
         if law == "waypoints" and ctl["done"]:
-            reason = f"mission complete: all {len(waypoints.waypoints)} waypoints reached by t = {n * dt:.6g}"
+            reason = f"mission complete: all {len(waypoints.waypoints)} waypoints reached by t = {ctl['t_done']:.6g}"
         elif law == "waypoints":
             reason = (f"time limit: {ctl['index']} of {len(waypoints.waypoints)} waypoints reached by "
                       f"t_final = {t_final:g}")
