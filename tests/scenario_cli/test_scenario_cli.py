@@ -143,3 +143,17 @@ def test_pid_law_from_a_scenario():
     with pytest.raises(ScenarioError) as exc:
         parse_scenario(tomllib.loads(_with(GOOD, 'law = "proportional"', 'law = "proportional"\nkd = 1.0')))
     assert exc.value.key == "control.kd"  # derivative gain is not used by the P law
+
+
+def test_every_bundled_scenario_and_example_scenario_is_valid():
+    import tomllib
+    from pathlib import Path
+
+    from headway import scenarios
+    from headway.io.scenario import load_scenario
+
+    for name in scenarios.names():
+        assert load_scenario(f"headway:{name}").kind in ("cart", "foil")
+    for path in (Path(__file__).parents[2] / "examples").glob("*.toml"):
+        if "vehicle" in tomllib.loads(path.read_text()):
+            load_scenario(path)
