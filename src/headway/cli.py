@@ -234,6 +234,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the ``headway`` command line on ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     from .io.scenario import ScenarioError
 
     parser = _parser()

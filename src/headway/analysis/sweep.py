@@ -80,6 +80,7 @@ class SweepSpec:
         return raw
 
     def scenario_for(self, index: int):
+        """The validated scenario of sweep point ``index`` (flat index over the axes)."""
         return parse_scenario(self.raw_for(index), f"{self.source}[{index}]")
 
     def fingerprint(self) -> str:

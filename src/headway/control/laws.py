@@ -49,6 +49,7 @@ class Proportional:
         return theta - self.heading(t)
 
     def input(self, t: float, theta: float) -> float:
+        """The input (c'' for the cart, ds/dt for the foil) at time ``t`` and heading ``theta``."""
         return self.sign * self.kp(t) * (theta - self.heading(t))
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
@@ -81,6 +82,7 @@ class PID(Proportional):
     name = "pid"
 
     def input_pid(self, t: float, theta: float, integral: float, theta_dot: float) -> float:
+        """The input for heading ``theta``, error integral ``integral`` (rad T) and rate ``theta_dot``."""
         e = theta - self.heading(t)
         return self.sign * (self.kp(t) * e + self.ki * integral + self.kd * theta_dot)
 
@@ -97,15 +99,19 @@ class Prescribed:
     name = "prescribed"
 
     def value(self, t: float) -> float:
+        """q(t)."""
         return self.offset + self.amplitude * math.sin(self.frequency * t + self.phase)
 
     def rate(self, t: float) -> float:
+        """dq/dt at ``t``."""
         return self.amplitude * self.frequency * math.cos(self.frequency * t + self.phase)
 
     def acceleration(self, t: float) -> float:
+        """d^2q/dt^2 at ``t``."""
         return -self.amplitude * self.frequency**2 * math.sin(self.frequency * t + self.phase)
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
+        """None: the law is smooth in time."""
         return []
 
 
@@ -116,6 +122,7 @@ class NoControl:
     name = "none"
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
+        """None: the law is smooth in time."""
         return []
 
 

@@ -67,4 +67,5 @@ class Schedule:
         return [[t, v] for t, v in zip(self.times, self.values)]
 
     def is_constant(self) -> bool:
+        """Whether every breakpoint holds the same value."""
         return len(set(self.values)) == 1

@@ -102,6 +102,7 @@ class CartParameters:
         return self.J + self.m * (self.a + self.b) ** 2 + self.a**2 * self.M
 
     def as_dict(self) -> dict:
+        """The parameters as a plain dict (for attributes and files)."""
         return asdict(self)
 
 

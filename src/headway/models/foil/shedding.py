@@ -321,6 +321,7 @@ class GPlacement:
     name = "g"
 
     def offset(self, ctx: PlacementContext) -> float:
+        """Distance of the new vortex from the trailing edge (length): the fixed point of the rule."""
         dt = ctx.interval
         return _fixed_point(ctx, lambda d, g: self.c * math.sqrt(g * dt), dt / 2, tol=self.tol,
                             max_iter=self.max_iter, min_offset=self.min_offset)
