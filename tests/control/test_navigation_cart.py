@@ -111,3 +111,12 @@ def test_the_gentle_s_reaches_every_waypoint_in_order_at_the_requested_speed(tmp
     # the exact sqrt(kp) law makes it much better than the 10 % asked for
     assert flown == pytest.approx(sc.speed, rel=2e-3)
     assert np.max(np.abs(res["c"])) <= 4.0
+
+
+@pytest.mark.slow
+def test_a_first_leg_too_far_from_the_initial_heading_is_refused():
+    raw = {"vehicle": {"kind": "cart"}, "initial": {"theta": 1.0, "c": "auto"},
+           "control": {"law": "waypoints", "kp": 0.25, "waypoints": [[60.0, 0.0]]}}
+    with pytest.raises(ScenarioError) as exc:
+        simulate(parse_scenario(raw))
+    assert exc.value.key == "initial.c" and "heading step of -1 rad" in str(exc.value)

@@ -372,7 +372,14 @@ def simulate_cart(
             start = control
         else:
             raise ValueError('initial.c = "auto" needs control.law = "proportional" or "waypoints"')
-        found = judicious_offset(params, initial, start, num)
+        try:
+            found = judicious_offset(params, initial, start, num)
+        except RuntimeError as exc:
+            step = start.heading(0.0) - initial.theta
+            what = "onto the first leg" if isinstance(control, Waypoints) else "of the setpoint"
+            raise RuntimeError(f"the start from rest is a heading step of {step:+.4g} rad ({what}), which the "
+                               f"proportional law cannot fly to a centred mass: {exc}; split the turn (a first "
+                               "waypoint closer to the initial heading) or start closer to it") from None
         c0 = found.value
         attrs.update(
             c0_auto=1,
