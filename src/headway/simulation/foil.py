@@ -163,7 +163,7 @@ class FoilNumerics:
     phase: float = 0.0
     shedding: bool = True
     shedding_interval: float | None = None
-    placement: str = "mason"
+    placement: str = "convective"
     t_final: float = 6.0
     dt: float = 0.005
     output_dt: float = 0.05
