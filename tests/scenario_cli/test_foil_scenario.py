@@ -67,7 +67,10 @@ def test_bundled_fig2_scenario_matches_the_contract():
     sc = load_scenario(scenarios.path("foil-fig2"))
     kw = sc.vehicle
     assert sc.kind == "foil" and kw["family"] == "kelly" and kw["k"] == pytest.approx(0.85**2 / (1 - 0.15**2))
-    assert kw["shedding_interval"] == 0.005 and kw["dt"] == 0.005 and kw["placement"] == "mason"
+    # the Fig. 2 scenario runs at the default numerics (docs/foil-convergence.md, "Verdict")
+    from headway.simulation.foil import DEFAULTS
+
+    assert kw["shedding_interval"] == 0.005 and kw["dt"] == 0.005 and kw["placement"] == DEFAULTS.placement
     assert sc.control.kp(0.0) == 12.0 and sc.control.heading(0.0) == 0.3
 
 
