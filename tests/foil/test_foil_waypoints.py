@@ -131,3 +131,21 @@ def test_amalgamation_is_a_shedding_key():
     with pytest.raises(ScenarioError) as exc:
         parse_scenario(raw)
     assert exc.value.key == "shedding.amalgamation.radius"
+
+
+def test_rescale_time_is_the_direct_run_at_half_the_gain():
+    """The symmetry as a map against a direct integration: factor 2 is exact in floating point."""
+    from headway.simulation.foil import rescale_time
+
+    g = LineOfSight(((3.0, 0.0), (3.0, 2.0)), acceptance_radius=1.0, lookahead=3.0)
+    kw = dict(theta=0.4, law="waypoints", waypoints=g, heading_error_max=0.3)
+    a = simulate_foil(kp=12.0, t_final=3.0, dt=0.01, shedding_interval=0.01, output_dt=0.05, **kw)
+    b = simulate_foil(kp=6.0, t_final=6.0, dt=0.02, shedding_interval=0.02, output_dt=0.1, **kw)
+    m = rescale_time(a, 2.0)
+    np.testing.assert_allclose(m.t, b.t, rtol=1e-15)
+    for name in b.series:
+        np.testing.assert_allclose(m[name], b[name], rtol=1e-12, atol=1e-14, err_msg=name)
+    for name in ("vortex_x", "vortex_gamma", "shed_t", "shed_gamma", "wake_gamma", "t_wake"):
+        np.testing.assert_allclose(m[name], b[name], rtol=1e-12, atol=1e-14, err_msg=name)
+    assert m.attrs["dt"] == b.attrs["dt"] and m.attrs["kp"] == b.attrs["kp"]
+    assert m.final_state.t == b.final_state.t

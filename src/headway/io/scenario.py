@@ -333,46 +333,44 @@ def simulate(scenario: Scenario, progress=None):
 
     A scenario with ``control.speed`` first gets its gain from the vehicle's gain-to-speed map
     (:mod:`headway.navigation.speed`); the gain used is in the output attributes. For the foil,
-    the scenario's time step, shedding interval, controller tick, output interval and time limit
-    are those of the calibration run (at gain ``kp_ref``) and are scaled by ``kp_ref / kp``
-    (``numerics_scaled_by``): the run is then the calibration run rescaled in time, exactly.
+    the scenario's numerics are those of the reference run at gain ``kp_ref``, and the result is
+    that run mapped by the exact time-rescaling symmetry
+    (:func:`~headway.simulation.foil.rescale_time`, factor ``kp_ref / kp`` in the attribute
+    ``time_rescaled_by``): the run at gain ``kp`` with every time interval scaled by that factor.
     """
     if scenario.speed is not None:
         import copy
 
         from ..navigation.speed import SpeedRequestError, gain_for_speed
 
-        try:
-            kp, sm = gain_for_speed(scenario.raw, scenario.speed)
-        except SpeedRequestError as exc:
-            raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
-        raw = copy.deepcopy(scenario.raw)
-        raw["control"].pop("speed")
-        raw["control"]["kp"] = kp
-        scaled = {}
         if scenario.kind == "foil":
             # The foil's law has the single time scale 1/kp, but its fixed steps and releases do
-            # not: at another gain with the same numerics the run is a different discretisation,
-            # and the shedding is sensitive enough (docs/foil-convergence.md) that the speed can
-            # move by 10-20 %. With every interval scaled by kp_ref / kp the run is instead the
-            # exact time-rescaled image of the calibration run, so the request is met to round-off.
-            f = sm.kp_ref / kp
-            kw = scenario.vehicle
-            sim = raw.setdefault("simulation", {})
-            shd = raw.setdefault("shedding", {})
-            scaled = {"dt": kw["dt"] * f, "t_final": kw["t_final"] * f, "output_dt": kw["output_dt"] * f,
-                      "shedding_interval": kw["shedding_interval"] * f}
-            sim.update(dt=scaled["dt"], t_final=scaled["t_final"], output_dt=scaled["output_dt"])
-            shd["interval"] = scaled["shedding_interval"]
-            if kw.get("tick") is not None:
-                raw["control"]["tick"] = scaled["tick"] = kw["tick"] * f
-            if kw.get("amalgamation") is not None:
-                am = kw["amalgamation"]
-                shd["amalgamation"] = {"distance": am.distance, "ratio": am.ratio, "interval": am.interval * f}
-        res = simulate(parse_scenario(raw, scenario.source), progress)
+            # not: a direct run at another gain with the same numerics is another discretisation,
+            # and even with every interval rescaled it differs from the reference run by round-off,
+            # which the chaotic wake amplifies (up to 50 % of a mission's speed after turns,
+            # docs/navigation.md). The run at the requested speed is therefore the reference run
+            # mapped by the exact symmetry (rescale_time): the request is met exactly.
+            from ..navigation.speed import reference_run
+            from ..simulation.foil import rescale_time
+
+            try:
+                ref, sm = reference_run(scenario.raw, progress=progress)
+            except SpeedRequestError as exc:
+                raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
+            kp = sm.gain(scenario.speed)
+            res = rescale_time(ref, sm.kp_ref / kp)
+            res.attrs["scenario_source"] = scenario.source
+        else:
+            try:
+                kp, sm = gain_for_speed(scenario.raw, scenario.speed)
+            except SpeedRequestError as exc:
+                raise ScenarioError("control.speed", scenario.speed, str(exc)) from None
+            raw = copy.deepcopy(scenario.raw)
+            raw["control"].pop("speed")
+            raw["control"]["kp"] = kp
+            res = simulate(parse_scenario(raw, scenario.source), progress)
         res.attrs.update(requested_speed=scenario.speed, kp_from_speed=kp, speed_map_exponent=sm.exponent,
-                         speed_map_coefficient=sm.coefficient, speed_map_kp_ref=sm.kp_ref,
-                         numerics_scaled_by=sm.kp_ref / kp if scaled else 1.0)
+                         speed_map_coefficient=sm.coefficient, speed_map_kp_ref=sm.kp_ref)
         return res
     if scenario.kind == "cart":
         from ..simulation.cart import simulate_cart

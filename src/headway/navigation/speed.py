@@ -28,7 +28,8 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["SpeedMap", "calibrate", "gain_for_speed", "cache_dir", "SpeedRequestError", "measured_speed"]
+__all__ = ["SpeedMap", "calibrate", "gain_for_speed", "cache_dir", "SpeedRequestError", "measured_speed",
+           "reference_run"]
 
 _EXPONENT = {"cart": 0.5, "foil": 1.0}
 _KP_REF = {"cart": 1.0, "foil": 12.0}
@@ -116,13 +117,13 @@ def measured_speed(res, tail: float = 0.05) -> float:
     return tail_mean(res.t, res["speed"], tail)
 
 
-def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use_cache: bool = True) -> SpeedMap:
-    """The gain-to-speed map of a scenario (the parsed TOML, ``control.speed`` ignored).
+def reference_run(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, progress=None):
+    """Run a scenario (``control.speed`` ignored) at its reference gain and read its speed map.
 
-    Runs the scenario once at ``kp_ref`` (default: its own ``kp`` if given, else 1 for the cart and
-    12 for the foil) and measures the
-    asymptotic speed; the exact scaling law of the vehicle does the rest. The result is cached in
-    :func:`cache_dir` under a hash of the scenario.
+    The reference gain is ``kp_ref``, else the scenario's own ``kp``, else 1 for the cart and 12
+    for the foil. Returns the :class:`~headway.simulation.result.Result` of that run and the
+    :class:`SpeedMap` it fixes (not cached). Raises :class:`SpeedRequestError` when the symmetry does
+    not hold for the scenario, the run diverges, or a mission does not reach its first waypoint.
     """
     from ..io.scenario import parse_scenario, simulate
 
@@ -136,24 +137,42 @@ def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use
         kp = con.get("kp", _KP_REF[kind])
         kp_ref = float(kp if isinstance(kp, (int, float)) else _KP_REF[kind])
     con["kp"] = kp_ref
-    key = _key({"raw": raw, "tail": tail})
+    res = simulate(parse_scenario(raw), progress)
+    if not res.completed:
+        raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} diverged ({res.reason}); "
+                                "this heading step cannot be flown with this law")
+    v_ref = measured_speed(res, tail)
+    if con.get("law") == "waypoints" and not v_ref > 0:
+        raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} did not reach the first waypoint "
+                                f"by simulation.t_final ({res.reason or 'time limit'}); the mission cannot "
+                                "be calibrated")
+    return res, SpeedMap(kind, _EXPONENT[kind], kp_ref, v_ref, tail, _key({"raw": raw, "tail": tail}))
+
+
+def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use_cache: bool = True) -> SpeedMap:
+    """The gain-to-speed map of a scenario (the parsed TOML, ``control.speed`` ignored).
+
+    Runs the scenario once at its reference gain (:func:`reference_run`) and measures the
+    asymptotic speed (for a mission: its speed from the first waypoint on); the exact scaling law
+    of the vehicle does the rest. The result is cached in :func:`cache_dir` under a hash of the
+    scenario.
+    """
+    ref = copy.deepcopy(raw)
+    ref.setdefault("control", {}).pop("speed", None)
+    _check_symmetry(ref)
+    kind = ref["vehicle"]["kind"]
+    if kp_ref is None:
+        kp = ref["control"].get("kp", _KP_REF[kind])
+        kp_ref = float(kp if isinstance(kp, (int, float)) else _KP_REF[kind])
+    ref["control"]["kp"] = kp_ref
+    key = _key({"raw": ref, "tail": tail})
     path = cache_dir() / f"{kind}-{key}.json"
     if use_cache and path.is_file():
         try:
             return SpeedMap(**json.loads(path.read_text()))
         except (ValueError, TypeError):
             pass
-    res = simulate(parse_scenario(raw))
-    if not res.completed:
-        raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} diverged ({res.reason}); "
-                                "this heading step cannot be flown with this law")
-    v_ref = measured_speed(res, tail)
-    if con.get("law") == "waypoints":
-        if not v_ref > 0:
-            raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} did not reach the first waypoint "
-                                    f"by simulation.t_final ({res.reason or 'time limit'}); the mission cannot "
-                                    "be calibrated")
-    sm = SpeedMap(kind, _EXPONENT[kind], kp_ref, v_ref, tail, key)
+    _, sm = reference_run(raw, kp_ref=kp_ref, tail=tail)
     if use_cache:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)

@@ -85,7 +85,7 @@ from ..models.foil.potential import potential_derivative
 from ..models.foil.shedding import make_placement, merge_absorbed, remove_absorbed, shed
 from .result import Result
 
-__all__ = ["FoilNumerics", "DEFAULTS", "simulate_foil", "OUTPUT_VARIABLES"]
+__all__ = ["FoilNumerics", "DEFAULTS", "simulate_foil", "OUTPUT_VARIABLES", "rescale_time", "TIME_SCALING"]
 
 OUTPUT_VARIABLES = (
     "x", "y", "theta", "theta_desired", "kp", "camber", "camber_rate", "u", "v", "omega", "speed",
@@ -590,6 +590,7 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
         max_vortices=max_vortices, wake_output_dt=wake_dt,
         body_momentum=body_momentum, h_int=h_int, nodes=nodes, shape_method=model.potential_method, blob=blob,
         amalgamation=repr(amalgamation) if amalgamation is not None else "",
+        amalgamation_interval=amalgamation.interval if amalgamation is not None else math.nan,
         waypoints=[list(w) for w in waypoints.waypoints] if waypoints is not None else "",
         acceptance_radius=waypoints.acceptance_radius if waypoints is not None else math.nan,
         lookahead=waypoints.lookahead if waypoints is not None else math.nan,
@@ -598,3 +599,74 @@ def simulate_foil(*, family: str = _D.family, r_c: float = _D.r_c, k: float = _D
     )
     return Result(kind="foil", t=np.asarray(t_rec[:n_ok], dtype=float), series=series, attrs=params,
                   status=status, reason=reason, extra=extra, final_state=state)
+
+
+# -- the time-rescaling symmetry ------------------------------------------------------------------
+
+#: How each output variable scales when time is stretched by ``f`` (``t -> f t``): the power of
+#: ``f`` it is multiplied by. Lengths, angles, the camber and counts do not change; velocities,
+#: rates, circulations and impulses go as 1/f, the energy as 1/f^2.
+TIME_SCALING = {
+    "kp": -1, "camber_rate": -1, "u": -1, "v": -1, "omega": -1, "speed": -1, "circulation_total": -1,
+    "bound_circulation": -1, "impulse_x": -1, "impulse_y": -1, "angular_impulse": -1, "kutta_residual": -1,
+    "energy": -2,
+    "vortex_gamma": -1, "t_wake": 1, "wake_gamma": -1, "shed_t": 1, "shed_gamma": -1, "shed_residual": -1,
+    "removed_t": 1, "removed_gamma": -1,
+}
+_TIME_ATTRS = ("t_final", "dt", "output_dt", "shedding_interval", "wake_output_dt", "tick", "t_start",
+               "amalgamation_interval")
+
+
+def rescale_time(result: Result, factor: float) -> Result:
+    """The foil run that the time-rescaling symmetry maps ``result`` to: ``t -> factor t``.
+
+    In an ideal fluid the foil's equations are homogeneous of degree one in the rates: with the
+    shape changed ``factor`` times more slowly, every velocity, circulation and impulse is
+    ``1/factor`` times as large along the same path. The camber law ``ds/dt = kp e`` has the single
+    time scale ``1/kp``, so the run at gain ``kp / factor`` with every time interval of the
+    numerics (time step, shedding interval, controller tick, output and wake sampling, end time,
+    amalgamation interval) multiplied by ``factor`` is, step for step, this run in stretched time.
+    This function returns that run without integrating it: times are multiplied by ``factor``
+    and each variable by ``factor`` to the power in :data:`TIME_SCALING`. It agrees with a direct
+    integration to round-off (exactly, for a power of two; tested); for other factors the direct
+    integration differs by round-off, which the chaotic wake can amplify to order one over a
+    mission with turns (docs/navigation.md), while this mapping is exact by construction.
+
+    Only for runs of the feedback laws without integral or derivative action (``ki = kd = 0``:
+    those terms carry time scales of their own) and with gain and heading schedules whose times
+    are stretched too.
+    """
+    if result.kind != "foil":
+        raise ValueError("rescale_time is the foil's symmetry; the cart's is sqrt(kp) (simulate_cart)")
+    if float(result.attrs.get("ki", 0.0)) or float(result.attrs.get("kd", 0.0)):
+        raise ValueError("rescale_time needs ki = kd = 0 (they have time scales of their own)")
+    if not factor > 0:
+        raise ValueError(f"factor must be > 0, got {factor!r}")
+    f = float(factor)
+    series = {k: (v * f ** TIME_SCALING[k] if k in TIME_SCALING else v.copy()) for k, v in result.series.items()}
+    extra = {k: (dims, arr * f ** TIME_SCALING[k] if k in TIME_SCALING else arr.copy())
+             for k, (dims, arr) in result.extra.items()}
+    attrs = dict(result.attrs)
+    for k in _TIME_ATTRS:
+        if isinstance(attrs.get(k), (int, float)) and not isinstance(attrs.get(k), bool):
+            attrs[k] = attrs[k] * f
+    for k in ("kp", "heading"):
+        if isinstance(attrs.get(k), list):
+            attrs[k] = [[t * f, v / f if k == "kp" else v] for t, v in attrs[k]]
+    for k in ("u", "v", "omega"):
+        attrs[k] = attrs[k] / f
+    attrs["max_speed"] = attrs["max_speed"] / f
+    attrs["time_rescaled_by"] = f * float(attrs.get("time_rescaled_by", 1.0))
+    st = result.final_state
+    if st is not None:
+        st = st.with_(t=st.t * f, gamma=st.gamma / f, impulse=st.impulse / f,
+                      angular_impulse=st.angular_impulse / f)
+    return Result(kind="foil", t=result.t * f, series=series, attrs=attrs, status=result.status,
+                  reason=_rescale_reason(result.reason, f), extra=extra, final_state=st)
+
+
+def _rescale_reason(reason: str, f: float) -> str:
+    """The times quoted in a reason (``t = ...``), stretched."""
+    import re
+
+    return re.sub(r"t(_final)? = ([0-9.eE+-]+)", lambda m: f"t{m.group(1) or ''} = {float(m.group(2)) * f:.6g}", reason)

@@ -232,16 +232,44 @@ def _in_fluid(sigma: complex, tol: float = 1e-9) -> bool:
 
 def _fixed_point(ctx: PlacementContext, law: Callable[[float, float], float], start: float, *, tol: float,
                  max_iter: int, min_offset: float) -> float:
-    """Solve ``d = law(d, |Gamma(d)|)`` by a geometric-mean iteration (robust for d ~ Gamma^2)."""
+    """Solve ``d = law(d, |Gamma(d)|)`` by a geometric-mean iteration (robust for d ~ Gamma^2).
+
+    Once it has converged to ``tol``, a few secant steps on ``log(law) - log(d)`` polish the root
+    to round-off: the offset is then a smooth function of the state, so that runs which differ by
+    round-off (e.g. a run and its time-rescaled image) stay round-off apart instead of
+    differing by ``tol``, which the chaotic start-up wake would amplify.
+    """
+    def residual(u):
+        dd = math.exp(u)
+        g = abs(ctx.strength(ctx.on_bisector(dd)))
+        return math.log(max(law(dd, g), min_offset)) - u
+
     d = max(start, min_offset)
     for _ in range(max_iter):
         g = abs(ctx.strength(ctx.on_bisector(d)))
         target = max(law(d, g), min_offset)
         new = math.sqrt(d * target)
         if abs(new - d) <= tol * d:
-            return new
+            d = new
+            break
         d = new
-    return d
+    else:
+        return d
+    if d <= min_offset:
+        return d
+    u0, u1 = math.log(d), math.log(d) + 1e-6
+    f0, f1 = residual(u0), residual(u1)
+    for _ in range(6):
+        if f1 == f0:
+            break
+        u2 = u1 - f1 * (u1 - u0) / (f1 - f0)
+        if not math.isfinite(u2) or abs(u2 - math.log(d)) > 1e-3:
+            break  # the secant left the neighbourhood of the root: keep the iteration's value
+        u0, f0, u1 = u1, f1, u2
+        if abs(u1 - u0) <= 1e-15 * max(1.0, abs(u1)):
+            return math.exp(u1)
+        f1 = residual(u1)
+    return math.exp(u1) if abs(f1) < abs(residual(math.log(d))) else d
 
 
 @dataclass(frozen=True)
@@ -358,7 +386,13 @@ class ConvectivePlacement:
     def __call__(self, ctx: PlacementContext) -> complex:
         dt = ctx.interval
         ve = abs(ctx.edge_velocity())
-        d = _fixed_point(ctx, lambda d, g: self.c * dt * (ve + g / (2 * math.pi * d)), dt / 2, tol=self.tol,
+        # Start from the convective term itself: it is invariant under the time rescaling
+        # (dt -> s dt, velocities -> velocities / s), so a run at another gain with its numerics
+        # rescaled iterates through the same offsets and stays the exact image of the first
+        # (a start of dt / 2 is not, and the 1e-8 tolerance then seeds differences that the
+        # chaotic wake amplifies to per cent over a mission).
+        start = self.c * dt * ve if ve > 0 else dt / 2
+        d = _fixed_point(ctx, lambda d, g: self.c * dt * (ve + g / (2 * math.pi * d)), start, tol=self.tol,
                          max_iter=self.max_iter, min_offset=self.min_offset)
         return ctx.on_bisector(d)
 
