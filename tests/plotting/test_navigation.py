@@ -218,3 +218,17 @@ def test_figure_two_missions_with_wake(polyline, foil, tmp_path):
         assert (tmp_path / f"two-{wake}.png").stat().st_size > 1000
     with pytest.raises(ValueError, match="labels"):
         navigation_figure([polyline, foil], labels=["only one"])
+
+
+@pytest.mark.slow
+def test_reproduce_navigation_draws_a_bundled_mission(tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from headway.plotting.figures import navigation
+
+    monkeypatch.setenv("HEADWAY_CACHE_DIR", str(tmp_path / "cache"))
+    out = navigation(tmp_path, missions={"navigation-cart": ("mission-cart-s",)})
+    assert [p.name for p in out.files] == ["navigation-cart.png", "navigation-cart.pdf"]
+    assert all(p.stat().st_size > 1000 for p in out.files)
+    assert "3/3 waypoints in order yes" in out.summary and "requested 0.05" in out.summary
