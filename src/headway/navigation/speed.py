@@ -117,16 +117,8 @@ def measured_speed(res, tail: float = 0.05) -> float:
     return tail_mean(res.t, res["speed"], tail)
 
 
-def reference_run(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, progress=None):
-    """Run a scenario (``control.speed`` ignored) at its reference gain and read its speed map.
-
-    The reference gain is ``kp_ref``, else the scenario's own ``kp``, else 1 for the cart and 12
-    for the foil. Returns the :class:`~headway.simulation.result.Result` of that run and the
-    :class:`SpeedMap` it fixes (not cached). Raises :class:`SpeedRequestError` when the symmetry does
-    not hold for the scenario, the run diverges, or a mission does not reach its first waypoint.
-    """
-    from ..io.scenario import parse_scenario, simulate
-
+def _reference(raw: dict, kp_ref: float | None):
+    """The scenario at its reference gain (``control.speed`` removed, the symmetry checked)."""
     raw = copy.deepcopy(raw)
     con = raw.setdefault("control", {})
     con.pop("speed", None)
@@ -137,6 +129,21 @@ def reference_run(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05,
         kp = con.get("kp", _KP_REF[kind])
         kp_ref = float(kp if isinstance(kp, (int, float)) else _KP_REF[kind])
     con["kp"] = kp_ref
+    return raw, kp_ref
+
+
+def reference_run(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, progress=None):
+    """Run a scenario (``control.speed`` ignored) at its reference gain and read its speed map.
+
+    The reference gain is ``kp_ref``, else the scenario's own ``kp``, else 1 for the cart and 12
+    for the foil. Returns the :class:`~headway.simulation.result.Result` of that run and the
+    :class:`SpeedMap` it fixes (not cached). Raises :class:`SpeedRequestError` when the symmetry does
+    not hold for the scenario, the run diverges, or a mission does not reach its first waypoint.
+    """
+    from ..io.scenario import parse_scenario, simulate
+
+    raw, kp_ref = _reference(raw, kp_ref)
+    kind, con = raw["vehicle"]["kind"], raw["control"]
     res = simulate(parse_scenario(raw), progress)
     if not res.completed:
         raise SpeedRequestError(f"the calibration run at kp = {kp_ref:g} diverged ({res.reason}); "
@@ -157,14 +164,8 @@ def calibrate(raw: dict, *, kp_ref: float | None = None, tail: float = 0.05, use
     of the vehicle does the rest. The result is cached in :func:`cache_dir` under a hash of the
     scenario.
     """
-    ref = copy.deepcopy(raw)
-    ref.setdefault("control", {}).pop("speed", None)
-    _check_symmetry(ref)
+    ref, kp_ref = _reference(raw, kp_ref)
     kind = ref["vehicle"]["kind"]
-    if kp_ref is None:
-        kp = ref["control"].get("kp", _KP_REF[kind])
-        kp_ref = float(kp if isinstance(kp, (int, float)) else _KP_REF[kind])
-    ref["control"]["kp"] = kp_ref
     key = _key({"raw": ref, "tail": tail})
     path = cache_dir() / f"{kind}-{key}.json"
     if use_cache and path.is_file():

@@ -117,20 +117,11 @@ class _Tracker:
 def _segment_rhs(p: model.CartParameters, control, t_start: float, y_start=None, tracker: _Tracker | None = None):
     """The right-hand side valid on a segment starting at ``t_start`` in state ``y_start``."""
     deriv = model.state_derivative
-    if isinstance(control, Waypoints):
+    if isinstance(control, (Waypoints, PID)):
+        # the waypoint law is the PID law on the guidance heading held since the last tick
         kp = control.sign * control.kp(t_start)
         ki, kd = control.sign * control.ki, control.sign * control.kd
-        th_d = tracker.update(t_start, y_start)
-
-        def f(t, y):
-            th_dot = model.velocities(p, y[3], y[4], y[5], y[6])[0]
-            e = y[2] - th_d
-            return (*deriv(p, y[:7], kp * e + ki * y[7] + kd * th_dot), e)
-
-    elif isinstance(control, PID):
-        kp = control.sign * control.kp(t_start)
-        ki, kd = control.sign * control.ki, control.sign * control.kd
-        th_d = control.heading(t_start)
+        th_d = tracker.update(t_start, y_start) if isinstance(control, Waypoints) else control.heading(t_start)
 
         def f(t, y):
             th_dot = model.velocities(p, y[3], y[4], y[5], y[6])[0]
