@@ -250,3 +250,13 @@ def test_merge_keeps_circulation_and_linear_impulse(model):
     lone = st.with_(sigma=st.sigma[:1], gamma=st.gamma[:1], ids=st.ids[:1])
     gone, log = merge_absorbed(model, lone, tol=1e-5)
     assert gone.n_vortices == 0 and log[0].into == -1
+
+
+@pytest.mark.parametrize("model", MODELS, ids=["kelly", "fixed-a"])
+def test_placement_strength_is_the_kutta_strength(model):
+    # the placement's candidate strengths reuse the state's part of the Kutta solve: same numbers
+    st = busy_state(model)
+    ctx = PlacementContext(model, st, 0.8, 0.01, None)
+    for d in (1e-3, 0.02, 0.3):
+        sigma = ctx.on_bisector(d)
+        assert ctx.strength(sigma) == kutta_strength(model, st, 0.8, sigma).gamma

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable, NamedTuple
 
 import numpy as np
@@ -158,12 +159,24 @@ def kutta_strength(model: FoilModel, state: FoilState, camber_rate: float, sigma
     -------
     KuttaSolution
     """
-    d = model.data(state.camber)
-    sT = d.sigma_T
+    return _kutta_unit(model, state, _kutta_base(model, state, camber_rate), sigma_new, include_jump)
+
+
+def _kutta_base(model: FoilModel, state: FoilState, camber_rate: float) -> float:
+    """``K0``, the Kutta functional of the state before the release: the part of the Kutta solve
+    that does not depend on where the new vortex goes (O(N); computed once per release)."""
     U, Om = body_velocity_of(model, state.x0, state.theta, state.camber, state.sigma, state.gamma, state.impulse,
                              state.angular_impulse, camber_rate)
-    K0 = float(np.real(1j * sT * _dW_T(model, state.camber, U, Om, camber_rate, state.sigma, state.gamma,
-                                       vortex_cores(model, state))))
+    sT = model.data(state.camber).sigma_T
+    return float(np.real(1j * sT * _dW_T(model, state.camber, U, Om, camber_rate, state.sigma, state.gamma,
+                                         vortex_cores(model, state))))
+
+
+def _kutta_unit(model: FoilModel, state: FoilState, K0: float, sigma_new: complex,
+                include_jump: bool = True) -> KuttaSolution:
+    """The Kutta solve for a release at ``sigma_new`` given ``K0`` (O(1))."""
+    d = model.data(state.camber)
+    sT = d.sigma_T
     s_new = np.array([complex(sigma_new)])
     direct = kernels.induced_dw(np.array([sT]), s_new, np.array([1.0]), model.blob)[0]
     if has_cores(model):  # the new vortex's own core, at its release
@@ -223,9 +236,15 @@ class PlacementContext:
         """Circle-plane pre-image of ``Z_T + distance * e``."""
         return complex(self.shape.inverse(self.Z_T + distance * self.bisector))
 
+    @cached_property
+    def kutta_base(self) -> float:
+        """The Kutta functional ``K0`` before the release (shared by every candidate point)."""
+        return _kutta_base(self.model, self.state, self.camber_rate)
+
     def strength(self, sigma_new: complex) -> float:
-        """Kutta strength (with the jump) of a vortex released at ``sigma_new``."""
-        return kutta_strength(self.model, self.state, self.camber_rate, sigma_new).gamma
+        """Kutta strength (with the jump) of a vortex released at ``sigma_new``: the same numbers as
+        :func:`kutta_strength`, with the O(N) part computed once per release."""
+        return _kutta_unit(self.model, self.state, self.kutta_base, sigma_new).gamma
 
     def edge_velocity(self) -> complex:
         """Velocity of the trailing point through the fluid at rest (body axes).
@@ -530,7 +549,7 @@ def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, inte
     sigma_new = complex(placement(ctx))
     if not _in_fluid(sigma_new):
         raise FloatingPointError(f"release point {sigma_new!r} is not in the fluid")
-    sol = kutta_strength(model, state, camber_rate, sigma_new)
+    sol = _kutta_unit(model, state, ctx.kutta_base, sigma_new)
     if abs(sol.gamma) < _NO_SHEDDING:
         # the Kutta condition already holds (e.g. a foil at rest that does not move its shape):
         # a zero-strength vortex would only sit at the edge, and the next ones would pile onto it
