@@ -252,9 +252,9 @@ def _prescribed_budget(dt, T, vortices):
         t = i * dt
         y = np.concatenate([[st.x0, st.theta, st.camber], st.sigma]).astype(complex)
 
-        def f(tt, yy):
-            x = st.with_(x0=complex(yy[0]), theta=float(yy[1].real), camber=float(yy[2].real), sigma=yy[3:])
-            dy = state_derivative(model, tt, yy, st.gamma, st.impulse, st.angular_impulse,
+        def f(tt, yy):  # the stages of this step's st
+            x = st.with_(x0=complex(yy[0]), theta=float(yy[1].real), camber=float(yy[2].real), sigma=yy[3:])  # noqa: B023
+            dy = state_derivative(model, tt, yy, st.gamma, st.impulse, st.angular_impulse,  # noqa: B023
                                   lambda *_: law.rate(tt))[0]
             return dy, en.shape_power(model, x, law.rate(tt), law.acceleration(tt))
 
@@ -531,3 +531,22 @@ def test_substeps_close_the_budget_after_the_strong_release_at_the_limit():
     rel = [np.abs(r["energy_residual"]).max() / np.abs(r["energy"]).max()
            for r in (simulate_foil(**kw), simulate_foil(**kw, substeps=16))]
     assert rel[1] < rel[0] / 4, rel
+
+
+@pytest.mark.slow
+def test_fig2_budget_closes_to_1e_4_of_the_energy_scale_with_substeps():
+    # The default Fig. 2 run (dt = release interval = 0.005, convective placement) through its turn
+    # to theta_d = 0.3 and beyond it, the camber limit and 400 releases. A new vortex moves on the time scale of
+    # a fraction of the release interval (the placement puts it where vorticity convects in half an
+    # interval), so one RK4 step per interval leaves a residual of about 1 % of E(0+) whatever dt is;
+    # eight sub-steps close the budget to 1e-4 of it (docs/foil.md, "Energy budget").
+    from headway.simulation.foil import simulate_foil
+
+    coarse = simulate_foil(t_final=2.0, energy_budget=True)
+    fine = simulate_foil(t_final=2.0, energy_budget=True, substeps=8)
+    E0 = fine["energy"][0]
+    assert np.isclose(coarse["energy"][0], E0, rtol=1e-12)  # the same energy scale, E(0+)
+    assert fine["theta"].max() > 0.3  # the turn is in the run
+    worst = np.abs(fine["energy_residual"]).max() / E0
+    assert worst < 1e-4, worst
+    assert np.abs(coarse["energy_residual"]).max() / E0 > 30 * worst  # the sub-steps did it
