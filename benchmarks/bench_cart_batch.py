@@ -39,6 +39,7 @@ from headway.models.cart import CartParameters
 from headway.simulation.batch import simulate_cart_batch
 from headway.simulation.cart import CartInitial, CartNumerics, simulate_cart
 from headway.simulation.integrate import output_times
+
 from machine import cpu_name
 
 PAPER = CartParameters(a=3.0, b=2.0, M=1.0, J=4.0, m=0.5)

@@ -45,6 +45,7 @@ import headway
 from headway.simulation import cart as cart_driver
 from headway.simulation.cart import judicious_offset, simulate_cart
 from headway.simulation.integrate import METHODS
+
 from machine import cpu_name
 
 COMPARED = ("x", "y", "theta", "c", "c_dot", "speed")
@@ -118,7 +119,8 @@ def main(argv=None):
     for label, numerics, initial, repeat in cases:
         got = {}
         for m in METHODS:
-            wall, cpu, res = best_of(lambda: simulate_cart(p, initial, law, numerics, integrator=m), repeat)
+            # called at once, in this iteration
+            wall, cpu, res = best_of(lambda: simulate_cart(p, initial, law, numerics, integrator=m), repeat)  # noqa: B023
             assert res.completed, res.reason
             got[m] = (wall, cpu, res)
         d, s = got["dense"][2], got["stepping"][2]

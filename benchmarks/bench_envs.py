@@ -37,6 +37,7 @@ import numpy as np
 import headway.envs  # noqa: F401  (registers the environments)
 from headway.envs.cart import CartHeadingEnv
 from headway.envs.cart_vector import CartHeadingVectorEnv
+
 from machine import cpu_name
 
 C_JUDICIOUS = -1.76781
@@ -143,7 +144,7 @@ def main(argv=None):
         for th in args.threads:
             numba.set_num_threads(th)
             try:
-                rate = vector_rate(lambda k: CartHeadingVectorEnv(k, parallel=th > 1), n, args.vector_steps,
+                rate = vector_rate(lambda k: CartHeadingVectorEnv(k, parallel=th > 1), n, args.vector_steps,  # noqa: B023
                                    args.repeat)
             finally:
                 numba.set_num_threads(old)

@@ -36,6 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from headway.models.foil import kernels as K
+
 from machine import cpu_name
 
 _INV_2PI = 1.0 / (2.0 * math.pi)
@@ -63,7 +64,7 @@ def _induced_dw_complex_arith(t, s, gam, delta, tile):
         i0 = b * tile
         i1 = min(i0 + tile, nt)
         T = t[i0:i1]
-        O = out[i0:i1]
+        tile_out = out[i0:i1]
         for j in range(ns):
             sj = s[j]
             mj = img[j]
@@ -72,7 +73,7 @@ def _induced_dw_complex_arith(t, s, gam, delta, tile):
                 d = T[i] - sj
                 e = T[i] - mj
                 r2 = d.real * d.real + d.imag * d.imag + d2
-                O[i] += -1j * cj * (np.conj(d) / r2 - 1.0 / e)
+                tile_out[i] += -1j * cj * (np.conj(d) / r2 - 1.0 / e)
     return out
 
 
@@ -96,7 +97,7 @@ def _induced_dw_complex_real_arith(t, s, gam, delta, tile):
         i0 = b * tile
         i1 = min(i0 + tile, nt)
         T = t[i0:i1]
-        O = out[i0:i1]
+        tile_out = out[i0:i1]
         for j in range(ns):
             xj = s[j].real
             yj = s[j].imag
@@ -115,7 +116,7 @@ def _induced_dw_complex_real_arith(t, s, gam, delta, tile):
                 sc = cj / (p * q)
                 a = sc * q
                 w = sc * p
-                O[i] += complex(w * ey - a * dy, w * ex - a * dx)
+                tile_out[i] += complex(w * ey - a * dy, w * ex - a * dx)
     return out
 
 
@@ -264,7 +265,7 @@ def table_tiles(n, tiles, threads, repeat):
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for tile in tiles:
-        fn = lambda: K.induced_dw_numba(targets, sources, gammas, tile=tile, parallel=True)  # noqa: E731
+        fn = lambda: K.induced_dw_numba(targets, sources, gammas, tile=tile, parallel=True)  # noqa: E731, B023
         rates = []
         for t in threads:
             numba.set_num_threads(t)
@@ -282,7 +283,7 @@ def table_threshold(sizes):
     for n in sizes:
         _, sources, gammas = _configuration(n)
         t = {
-            name: _per_call(lambda b=backend: K.self_induced_dw(sources, gammas, backend=b))
+            name: _per_call(lambda b=backend: K.self_induced_dw(sources, gammas, backend=b))  # noqa: B023
             for name, backend in (("numpy", "numpy"), ("serial", "numba-serial"),
                                   ("parallel", "numba-parallel"))
         }

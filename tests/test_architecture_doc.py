@@ -18,6 +18,7 @@ import pytest
 
 from headway import registry
 from headway.models.foil.shedding import PLACEMENTS
+
 from test_architecture import PACKAGE, SRC, import_graph
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"

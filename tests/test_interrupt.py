@@ -22,6 +22,7 @@ import xarray as xr
 from headway.simulation import interrupt
 from headway.simulation.integrate import integrate_segments
 from headway.simulation.interrupt import catching_interrupts, requested
+
 from scenario_texts import FIG4_START, FIG4_VEHICLE
 
 CART = FIG4_VEHICLE + FIG4_START + """

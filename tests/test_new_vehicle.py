@@ -19,9 +19,17 @@ matplotlib.use("Agg")
 import headway  # noqa: E402
 from headway.io.common import ScenarioError  # noqa: E402
 from headway.registry import Vehicle, get, kinds, register, unregister  # noqa: E402
-from sleigh_rotor import (SleighInitial, SleighNumerics, SleighParameters, free_motion, parse_sleigh,  # noqa: E402
-                          run_sleigh, simulate_sleigh)
-from sleigh_rotor import model  # noqa: E402
+
+from sleigh_rotor import (  # noqa: E402
+    SleighInitial,
+    SleighNumerics,
+    SleighParameters,
+    free_motion,
+    model,  # noqa: E402
+    parse_sleigh,
+    run_sleigh,
+    simulate_sleigh,
+)
 
 PANELS = (("theta", "heading θ (rad)"), ("speed", "speed of centre of mass"), ("rotor_rate", "rotor rate φ' (rad/T)"))
 
@@ -90,7 +98,10 @@ def test_the_knife_edge_does_not_slip_sideways():
                           SleighNumerics(t_final=10.0, output_dt=0.005))
     th = res["theta"]
     px, py = model.knife_edge(p, res["x"], res["y"], th)
-    lateral = lambda x, y: (-np.sin(th) * np.gradient(x, res.t) + np.cos(th) * np.gradient(y, res.t))[1:-1]
+
+    def lateral(x, y):
+        return (-np.sin(th) * np.gradient(x, res.t) + np.cos(th) * np.gradient(y, res.t))[1:-1]
+
     assert np.abs(lateral(px, py)).max() < 1e-4 * res["speed"].max()
     np.testing.assert_allclose(lateral(res["x"], res["y"]), p.a * res["omega"][1:-1], atol=1e-4)
     assert np.abs(p.a * res["omega"]).max() > 0.05

@@ -1,4 +1,4 @@
-"""The ``headway`` command line: it only translates files and options into library calls.
+"""The ``headway`` command line: it only translates files and options into library calls::
 
     headway run SCENARIO.toml -o OUT.nc        simulate one scenario, write netCDF
                                                (with an [ensemble] table: its members on Dask, one
@@ -28,6 +28,7 @@ import signal
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from .simulation.interrupt import Interrupted, aborted, catching_interrupts, check, exit_status, requested, signal_name
 
@@ -221,7 +222,7 @@ def _cmd_reproduce(args) -> int:
 
     matplotlib.use("Agg")
     out.mkdir(exist_ok=True)
-    written = []
+    written: list[str] = []
     for name in names:
         bar = _FigureProgress(name) if _progress_enabled(args) else None
 
@@ -508,7 +509,7 @@ def _parser() -> argparse.ArgumentParser:
     # SUPPRESS: a subcommand's default must not undo a --debug given before it
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show the traceback of an internal error")
-    kw = dict(parents=[common], epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
+    kw: dict[str, Any] = dict(parents=[common], epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
     p = argparse.ArgumentParser(
         prog="headway",
         description="Simulate and steer single-input planar vehicles: the cart with a moving mass and the\n"
@@ -606,6 +607,16 @@ def main(argv=None) -> int:
     """Run the ``headway`` command line on ``argv`` (default ``sys.argv[1:]``); return the exit status.
 
     SIGINT and SIGTERM are caught while a command runs (:mod:`headway.simulation.interrupt`).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (without the program name); empty: the help, status 2.
+
+    Returns
+    -------
+    int
+        The exit status (0 on success; 128 + the signal's number when a signal stopped it).
     """
     parser = _parser()
     argv = sys.argv[1:] if argv is None else list(argv)

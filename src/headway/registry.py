@@ -20,7 +20,7 @@ __all__ = ["Vehicle", "register", "get", "kinds", "unregister", "set_builtin_loa
 class Vehicle:
     """What headway knows of one kind of vehicle.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         The scenario name (``vehicle.kind``) and ``Result.kind``.
@@ -72,6 +72,8 @@ class Vehicle:
         holds (an :class:`xarray.Dataset` with its checkpoint) to the scenario's end time, the
         result being the whole run; ``ValueError`` with the reason when the file and the scenario
         do not fit together. ``None``: runs cannot be continued (``headway run --resume`` refuses).
+    extra : dict
+        Anything else the vehicle's own code keeps with it (headway itself reads none of it).
     """
 
     kind: str
@@ -104,6 +106,11 @@ def set_builtin_loader(loader: Callable[[], Any]) -> None:
 
     ``import headway`` sets it (importing :mod:`headway.vehicles`), so that the registry is
     filled only when something asks for a vehicle, and importing the package stays cheap.
+
+    Parameters
+    ----------
+    loader : callable
+        ``loader()``, called once, with no arguments; it replaces any loader not yet run.
     """
     _LOADER[:] = [loader]
 
@@ -115,7 +122,19 @@ def _builtins():
 
 
 def register(vehicle: Vehicle, *, replace: bool = False) -> Vehicle:
-    """Register ``vehicle`` under ``vehicle.kind`` (an error if taken, unless ``replace``)."""
+    """Register ``vehicle`` under ``vehicle.kind`` (an error if taken, unless ``replace``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    replace : bool
+        Replace a vehicle already registered under the same kind (else ``ValueError``).
+
+    Returns
+    -------
+    Vehicle
+        ``vehicle`` itself.
+    """
     if not isinstance(vehicle, Vehicle):
         raise TypeError(f"register() takes a Vehicle, got {type(vehicle).__name__}")
     _builtins()
@@ -126,13 +145,29 @@ def register(vehicle: Vehicle, *, replace: bool = False) -> Vehicle:
 
 
 def unregister(kind: str) -> None:
-    """Remove a registered vehicle (for tests of new vehicles)."""
+    """Remove a registered vehicle (for tests of new vehicles).
+
+    Parameters
+    ----------
+    kind : str
+        The vehicle's kind; a kind not registered is ignored.
+    """
     _builtins()
     _REGISTRY.pop(kind, None)
 
 
 def get(kind: str) -> Vehicle:
-    """The vehicle registered as ``kind``; ``KeyError`` naming the registered kinds otherwise."""
+    """The vehicle registered as ``kind``; ``KeyError`` naming the registered kinds otherwise.
+
+    Parameters
+    ----------
+    kind : str
+        The scenario name (``vehicle.kind``): ``"cart"``, ``"foil"``, ...
+
+    Returns
+    -------
+    Vehicle
+    """
     _builtins()
     try:
         return _REGISTRY[kind]

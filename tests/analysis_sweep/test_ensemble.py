@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from headway.analysis.ensemble import (Ensemble, branches_of, compare_levels, gap_clusters, run_ensemble,
-                                       window_mean)
-from headway.io.ensemble import EnsembleSpec
+from headway.analysis.ensemble import Ensemble, branches_of, compare_levels, gap_clusters, run_ensemble, window_mean
 from headway.analysis.sweep import journal_path, parse_sweep
+from headway.io.ensemble import EnsembleSpec
 from headway.io.scenario import ScenarioError, load_scenario, parse_scenario, simulate
 from headway.scenarios import path as bundled_path
+
 from scenario_texts import FIG4_START, FIG4_VEHICLE
 
 CART = {"vehicle": {"kind": "cart", "a": 3.0, "b": 2.0, "M": 1.0, "J": 4.0, "m": 0.5},
@@ -333,6 +333,7 @@ def test_an_ensemble_with_diverged_members_exits_1_and_writes_its_file(tmp_path,
 
 def test_an_interrupted_ensemble_keeps_its_members_and_resumes(tmp_path, capsys):
     from headway.cli import main
+
     from test_interrupt import Cli
 
     size = 6

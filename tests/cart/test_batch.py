@@ -1,6 +1,5 @@
 """The compiled batch integrator against simulate_cart, closed forms, invariants and symmetries."""
 import math
-
 from types import SimpleNamespace
 
 import numpy as np
@@ -12,9 +11,19 @@ from headway.control.schedules import Schedule
 from headway.models import cart as model
 from headway.models.cart import CartParameters
 from headway.simulation import batch
-from headway.simulation.batch import (LAW_NONE, LAW_PRESCRIBED, LAW_PROPORTIONAL, REASON_C_LIMIT, REASON_MAX_STEPS,
-                                      REASON_NON_FINITE, REASON_NONE, REASON_STEP_SIZE, BatchControls,
-                                      simulate_cart_batch, simulate_cart_batch_reference)
+from headway.simulation.batch import (
+    LAW_NONE,
+    LAW_PRESCRIBED,
+    LAW_PROPORTIONAL,
+    REASON_C_LIMIT,
+    REASON_MAX_STEPS,
+    REASON_NON_FINITE,
+    REASON_NONE,
+    REASON_STEP_SIZE,
+    BatchControls,
+    simulate_cart_batch,
+    simulate_cart_batch_reference,
+)
 from headway.simulation.cart import CartInitial, CartNumerics
 from headway.simulation.integrate import output_times
 from headway.simulation.result import Stop

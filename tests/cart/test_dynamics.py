@@ -8,8 +8,7 @@ from headway.control.laws import NoControl, Prescribed, Proportional
 from headway.control.schedules import Schedule
 from headway.models import cart as model
 from headway.models.cart import CartParameters
-from headway.simulation.cart import (CartInitial, CartNumerics, judicious_offset, simulate_cart,
-                                     simulate_cart_unreduced)
+from headway.simulation.cart import CartInitial, CartNumerics, judicious_offset, simulate_cart, simulate_cart_unreduced
 
 PAPER = CartParameters(a=3.0, b=2.0, M=1.0, J=4.0, m=0.5)
 

@@ -5,13 +5,13 @@ stopped, to the integrator's tolerance (the continuation's steps restart at the 
 """
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 import xarray as xr
 
 from headway.io.scenario import load_scenario, resume, scenario_from_text
 from headway.io.scenario import simulate as simulate_scenario
+
 from scenario_texts import FIG4_START, FIG4_VEHICLE
 
 PID_STEP = FIG4_VEHICLE + FIG4_START + """

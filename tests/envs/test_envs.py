@@ -19,9 +19,10 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
 import headway  # noqa: E402
 import headway.envs  # noqa: E402,F401
-from gymnasium.utils.env_checker import check_env  # noqa: E402
 from headway.envs.cart import CartHeadingEnv  # noqa: E402
 from headway.envs.cart_kernel import advance_held  # noqa: E402
 from headway.envs.cart_vector import CartHeadingVectorEnv  # noqa: E402
@@ -116,7 +117,7 @@ def test_the_held_input_kernel_matches_scipys_adaptive_dop853():
     ours, ref = y0.reshape(1, 7).copy(), y0.copy()
     for a in np.random.default_rng(1).uniform(-0.5, 0.5, 60):
         advance_held(par, ours, np.array([a]), 1.0, parallel=False)
-        ref = solve_ivp(lambda t, y: model.state_derivative(p, y, a), (0.0, 1.0), ref, method="DOP853",
+        ref = solve_ivp(lambda t, y: model.state_derivative(p, y, a), (0.0, 1.0), ref, method="DOP853",  # noqa: B023
                         rtol=1e-13, atol=1e-13).y[:, -1]
     scale = np.maximum(np.abs(ref), 1.0)
     assert np.max(np.abs(ours[0] - ref) / scale) < 1e-12  # round-off: 1e-14 measured

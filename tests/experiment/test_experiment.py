@@ -21,8 +21,19 @@ import numpy as np
 import pytest
 
 from headway.cli import main
-from headway.experiment import (Track, TrackError, estimate_kinematics, fit, noise_level, read_motive, read_plain,
-                                read_track, synthetic_track, write_motive, write_plain)
+from headway.experiment import (
+    Track,
+    TrackError,
+    estimate_kinematics,
+    fit,
+    noise_level,
+    read_motive,
+    read_plain,
+    read_track,
+    synthetic_track,
+    write_motive,
+    write_plain,
+)
 from headway.experiment.scenario_text import toml_text
 from headway.io.scenario import ScenarioError, load_scenario, scenario_from_text
 from headway.scenarios import path as bundled_path

@@ -12,10 +12,10 @@ import pytest
 
 from headway.io.common import ScenarioError
 from headway.io.scenario import parse_scenario
+from headway.models.foil import loads as ld
 from headway.models.foil.dynamics import FoilModel, FoilState, body_velocity_of
 from headway.models.foil.energy import vortex_energy
 from headway.models.foil.impulse import body_inertia, kelly_inertia_matrix, vortex_unit_impulses
-from headway.models.foil import loads as ld
 from headway.models.foil.shedding import kutta_strength, make_placement
 from headway.simulation.foil import FoilNumerics, Shedding
 from headway.simulation.prescribed_motion import FoilMotion, Sinusoid, mean_loads, simulate_prescribed_motion

@@ -20,8 +20,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from headway.control.laws import PID, Prescribed, Proportional
-from headway.hil.foil_joints import (MeanCamberLine, camber_to_joint_angles, joint_angles_to_camber,
-                                     three_segment_fit)
+from headway.hil.foil_joints import MeanCamberLine, camber_to_joint_angles, joint_angles_to_camber, three_segment_fit
 from headway.hil.log import LoopLog
 from headway.hil.loop import ControlLoop
 from headway.hil.protocol import ActuatorSink, Command, PoseSource, SimulatedClock, WallClock
@@ -43,7 +42,7 @@ def offline_zero_order_hold(params, initial, kp, heading, rate_hz, n_ticks):
     states, commands = [y], []
     for k in range(n_ticks):
         u = kp * (y[2] - heading)  # frozen from the state sampled at the tick
-        sol = solve_ivp(lambda t, s: state_derivative(params, s, u), (k / rate_hz, (k + 1) / rate_hz), y,
+        sol = solve_ivp(lambda t, s: state_derivative(params, s, u), (k / rate_hz, (k + 1) / rate_hz), y,  # noqa: B023
                         method="DOP853", rtol=1e-12, atol=1e-13)
         assert sol.success
         y = sol.y[:, -1]

@@ -5,8 +5,20 @@ import numpy as np
 import pytest
 
 import headway
-from headway import (CartInitial, CartNumerics, CartParameters, FoilInitial, FoilNumerics, FoilParameters, PID,
-                     Proportional, Schedule, Shedding, simulate_cart, simulate_foil)
+from headway import (
+    PID,
+    CartInitial,
+    CartNumerics,
+    CartParameters,
+    FoilInitial,
+    FoilNumerics,
+    FoilParameters,
+    Proportional,
+    Schedule,
+    Shedding,
+    simulate_cart,
+    simulate_foil,
+)
 from headway.control.laws import LAW_FEEDBACK, Gains
 
 

@@ -8,6 +8,7 @@ import xarray as xr
 from headway import scenarios
 from headway.cli import main
 from headway.io.scenario import ScenarioError, load_scenario, parse_scenario
+
 from scenario_texts import FIG4_START, FIG4_VEHICLE
 
 GOOD = FIG4_VEHICLE + FIG4_START + """
@@ -118,7 +119,7 @@ def test_reproduce_cart_figures(tmp_path, capsys):
     for name in ("fig1.png", "fig4.png", "fig1.pdf", "fig4.pdf"):
         assert (tmp_path / name).stat().st_size > 1000
     # the speeds for kp = 0.25 and 1 are in the ratio sqrt(4) = 2 (time-rescaling symmetry)
-    line = [l for l in outp.splitlines() if "speed ratio" in l][0]
+    line = [ln for ln in outp.splitlines() if "speed ratio" in ln][0]
     assert float(line.split("speed ratio")[1].split()[0]) == pytest.approx(2.0, rel=1e-4)
 
 

@@ -12,8 +12,17 @@ Errors raise :class:`~headway.io.common.ScenarioError` naming the dotted key.
 """
 from __future__ import annotations
 
-from headway.io.common import (LAW_KEYS, Scenario, ScenarioError, build, check_unused, control_law, number,
-                               speed_request, table)
+from headway.io.common import (
+    LAW_KEYS,
+    Scenario,
+    ScenarioError,
+    build,
+    check_unused,
+    control_law,
+    number,
+    speed_request,
+    table,
+)
 
 from .model import SleighParameters
 from .simulation import SleighInitial, SleighNumerics, simulate_sleigh

@@ -9,6 +9,7 @@ grid as the per-run integrator, so both methods define every metric identically.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any, cast
 
 import numpy as np
 
@@ -32,7 +33,21 @@ def _resolve_auto(sc):
 
 
 def run_batch_points(spec, indices: list[int]) -> list[dict]:
-    """Metrics (and series when kept) of the given sweep points, in the order given."""
+    """Metrics (and series when kept) of the given sweep points, in the order given.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        A sweep of cart scenarios (:class:`~headway.analysis.sweep.SweepSpec`).
+    indices : list of int
+        Flat indices of its points.
+
+    Returns
+    -------
+    list of dict
+        One per point: the metrics of :func:`~headway.analysis.metrics.compute_metrics`, ``_diverged``
+        and, with ``spec.keep_series``, ``_t`` and ``_series``.
+    """
     scs = [spec.scenario_for(i) for i in indices]
     groups: dict = {}
     for pos, sc in enumerate(scs):
@@ -50,8 +65,10 @@ def run_batch_points(spec, indices: list[int]) -> list[dict]:
         batch = simulate_cart_batch([scs[p].vehicle for p in members], inits,
                                     [scs[p].control for p in members], num, t_out=t_out, parallel=False)
         sampled = {n: batch.sampled(n) for n in _SERIES}
+        samples = batch.samples
+        assert samples is not None  # sampled at t_out
         for j, pos in enumerate(members):
-            valid = np.isfinite(batch.samples[j, :, 0])
+            valid = np.isfinite(samples[j, :, 0])
             if not batch.completed[j]:
                 # as in the per-run integrator: keep the samples up to and including the divergence
                 valid = t_out <= batch.t_end[j] + 1e-12
@@ -61,10 +78,10 @@ def run_batch_points(spec, indices: list[int]) -> list[dict]:
                 series["kp"] = kp
             res = Result("cart", t_out[valid], series, status="completed" if batch.completed[j] else "diverged",
                          reason="" if batch.completed[j] else batch.reason_text(j))
-            r = compute_metrics(res, spec.metrics, **spec.options)
+            r: dict[str, Any] = compute_metrics(res, spec.metrics, **spec.options)
             if spec.keep_series:
                 r["_t"] = res.t
                 r["_series"] = series
             r["_diverged"] = not res.completed
             out[pos] = r
-    return out
+    return cast("list[dict]", out)  # every position is filled by its group

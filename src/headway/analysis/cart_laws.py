@@ -54,6 +54,16 @@ def law_map_specs(resolution: str = "ci") -> dict[str, SweepSpec]:
 
     The judicious offset of the ``p_speed`` map's start (the same for every gain, by the
     time-rescaling symmetry) is found once with :func:`headway.simulation.cart.judicious_offset`.
+
+    Parameters
+    ----------
+    resolution : {"ci", "full"}
+        Points per axis.
+
+    Returns
+    -------
+    dict of str -> SweepSpec
+        ``p_step``, ``steering_step``, ``p_speed``, ``steering_speed``.
     """
     from ..io.scenario import parse_scenario
     from ..simulation.cart import judicious_offset
@@ -107,8 +117,18 @@ def _run(spec: SweepSpec, progress: Callable[[], None] | None):
 def law_maps(resolution: str = "ci", progress: Callable[[], None] | None = None) -> dict:
     """Run the four sweeps of :func:`law_map_specs`; return their datasets by name.
 
-    ``progress()`` is called after every point. The ``p_speed`` dataset gains the requested-speed
-    axis ``requested_speed`` (L/T; the speeds of the ``steering_speed`` map) for :func:`covered`.
+    Parameters
+    ----------
+    resolution : {"ci", "full"}
+        Points per axis.
+    progress : callable, optional
+        ``progress()``, called after every point.
+
+    Returns
+    -------
+    dict of str -> xarray.Dataset
+        The four maps; the ``p_speed`` dataset gains the requested-speed axis
+        ``requested_speed`` (L/T; the speeds of the ``steering_speed`` map) for :func:`covered`.
     """
     specs = law_map_specs(resolution)
     out = {name: _run(spec, progress) for name, spec in specs.items()}
@@ -122,6 +142,22 @@ def covered(ds, *, heading_tol: float = 0.01, speed_tol: float = 0.05, c_max: fl
 
     On a speed map the request is ``control.speed`` (the steering law) or ``requested_speed``
     (the paper's law, broadcast against its ``control.kp`` axis).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map of :func:`law_maps`.
+    heading_tol : float
+        Largest final heading error (rad, whole turns not counted).
+    speed_tol : float
+        Largest relative error of the final speed (speed maps).
+    c_max : float
+        The rail (L).
+
+    Returns
+    -------
+    xarray.DataArray of bool
+        On the map's axes.
     """
     # headings differing by whole turns are the same heading
     err = np.remainder(ds["final_heading_error"] + math.pi, 2.0 * math.pi) - math.pi

@@ -97,6 +97,20 @@ def member_value(spec: EnsembleSpec, t, values) -> float:
     """One member's value: the ``spec.statistic`` of its series ``values`` sampled at ``t``.
 
     ``"final"``: the last finite sample; ``"mean"``: :func:`window_mean` over ``spec.window`` (T).
+
+    Parameters
+    ----------
+    spec : EnsembleSpec
+        The ``[ensemble]`` table.
+    t : array_like
+        Sample times (T).
+    values : array_like
+        The series at those times.
+
+    Returns
+    -------
+    float
+        In the series' units; NaN without a finite sample.
     """
     if spec.statistic == "final":
         v = np.asarray(values, dtype=float)
@@ -144,7 +158,7 @@ def gap_clusters(values, gap: float) -> np.ndarray:
 class Branch:
     """One branch of an ensemble: the members whose values cluster together.
 
-    Attributes
+    Parameters
     ----------
     index : int
         Its number (0: the branch of the smallest values).
@@ -157,6 +171,11 @@ class Branch:
     mean, std, standard_error, minimum, maximum : float
         Of the members' values, in the variable's units (``std`` with ``ddof = 1``, NaN for one
         member; ``standard_error = std / sqrt(n_b)``).
+
+    Attributes
+    ----------
+    count : int
+        The number of members in the branch.
     """
 
     index: int
@@ -180,7 +199,20 @@ def _std(v: np.ndarray) -> float:
 
 
 def branches_of(values, labels) -> tuple[Branch, ...]:
-    """The :class:`Branch` records of ``values`` clustered as ``labels`` (-1: left out)."""
+    """The :class:`Branch` records of ``values`` clustered as ``labels`` (-1: left out).
+
+    Parameters
+    ----------
+    values : array_like of float
+        The members' values.
+    labels : array_like of int
+        Each member's branch (:func:`gap_clusters`), -1 for a member left out.
+
+    Returns
+    -------
+    tuple of Branch
+        By branch number.
+    """
     v = np.asarray(values, dtype=float)
     labels = np.asarray(labels)
     n = int((labels >= 0).sum())
@@ -200,7 +232,7 @@ def branches_of(values, labels) -> tuple[Branch, ...]:
 class Ensemble:
     """The members of an ensemble, their values and branches.
 
-    Attributes
+    Parameters
     ----------
     spec : EnsembleSpec
         The ``[ensemble]`` table.
@@ -224,10 +256,23 @@ class Ensemble:
         The message of each failed member.
     report : SweepReport, optional
         What the run of the members did (computed, resumed; not written to files).
+
+    Attributes
+    ----------
     labels : ndarray of int, shape (size,)
         Each member's branch (-1: not completed), from :func:`gap_clusters` (computed).
     branches : tuple of Branch
         The branches, by increasing value (computed).
+    size, n_completed, n_diverged, n_failed : int
+        Members in all, completed, diverged, failed.
+    headings : ndarray
+        The members' initial headings (rad).
+    completed : ndarray of bool
+        Which members completed.
+    mean, std, standard_error : float
+        Of the completed members' values.
+    units : str
+        Units of the clustered variable.
     """
 
     spec: EnsembleSpec
@@ -315,6 +360,10 @@ class Ensemble:
             Member ``k``'s result of :func:`headway.analysis.sweep.run_point` with kept series
             (``status``, ``_t``, ``_series``, ``_error``).
         report : SweepReport, optional
+
+        Returns
+        -------
+        Ensemble
         """
         spec = _spec_of(scenario)
         size = spec.size
@@ -443,13 +492,32 @@ class Ensemble:
         return ds
 
     def to_netcdf(self, path) -> Path:
-        """Write :meth:`to_xarray` to ``path`` (netCDF4 via h5netcdf) atomically."""
+        """Write :meth:`to_xarray` to ``path`` (netCDF4 via h5netcdf) atomically.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         ds = self.to_xarray()
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
     @classmethod
     def from_xarray(cls, ds) -> "Ensemble":
-        """The ensemble a dataset of :meth:`to_xarray` holds (branches recomputed from the values)."""
+        """The ensemble a dataset of :meth:`to_xarray` holds (branches recomputed from the values).
+
+        Parameters
+        ----------
+        ds : xarray.Dataset
+
+        Returns
+        -------
+        Ensemble
+        """
         a = ds.attrs
         window = float(a["ensemble_window"])
         spec = EnsembleSpec(size=int(a["ensemble_size"]), perturbation=float(a["ensemble_perturbation"]),
@@ -466,7 +534,16 @@ class Ensemble:
 
     @classmethod
     def from_netcdf(cls, path) -> "Ensemble":
-        """Read a file written by :meth:`to_netcdf` (or by ``headway run`` on an ensemble scenario)."""
+        """Read a file written by :meth:`to_netcdf` (or by ``headway run`` on an ensemble scenario).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        Ensemble
+        """
         import xarray as xr
 
         with xr.open_dataset(path, engine="h5netcdf") as ds:
@@ -476,7 +553,19 @@ class Ensemble:
 
     def plot(self, fig=None, **kwargs):
         """Member curves of heading and the clustered variable against time, coloured by branch,
-        and a histogram of the values (:func:`headway.plotting.ensemble.plot_ensemble`)."""
+        and a histogram of the values (:func:`headway.plotting.ensemble.plot_ensemble`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Drawn into if given, else a new figure.
+        **kwargs
+            Passed to :func:`~headway.plotting.ensemble.plot_ensemble` (``out_path``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from ..plotting.ensemble import plot_ensemble
 
         return plot_ensemble(self, fig=fig, **kwargs)
@@ -515,7 +604,7 @@ class LevelComparison:
     the difference of the means widened by twice its standard error is within ``rel`` of the
     finer level's mean, and the ensemble-mean headings are within ``heading_tol``.
 
-    Attributes
+    Parameters
     ----------
     rows : tuple of dict
         One per branch (matched across the levels, see :func:`compare_levels`): ``p_coarse``,
@@ -527,6 +616,11 @@ class LevelComparison:
         NaN without heading series.
     rel, heading_tol : float
         The tolerances used.
+
+    Attributes
+    ----------
+    agree : bool
+        Whether the two levels agree (branches, means and heading).
     """
 
     rows: tuple[dict, ...]
@@ -634,7 +728,7 @@ def _spec_of(scenario) -> EnsembleSpec:
 class EnsembleInterrupted(Interrupted):
     """An ensemble stopped by a signal: the members done are journaled, a new call resumes.
 
-    Attributes
+    Parameters
     ----------
     signum : int
         The signal.
@@ -655,6 +749,15 @@ def member_sweep(scenario) -> SweepSpec:
     Point ``k`` is the scenario without its ``[ensemble]`` table and with ``initial.theta =
     theta0 + k * perturbation``; each point keeps its time series (``keep_series``) and its
     ``status``. Every member is validated here.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        An ensemble scenario parsed from a file or a table.
+
+    Returns
+    -------
+    SweepSpec
     """
     spec = _spec_of(scenario)
     if not scenario.raw:
@@ -672,7 +775,18 @@ def member_sweep(scenario) -> SweepSpec:
 
 
 def ensemble_fingerprint(scenario) -> str:
-    """Hash of the members' runs and of the ``[ensemble]`` table: what a finished file was made of."""
+    """Hash of the members' runs and of the ``[ensemble]`` table: what a finished file was made of.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        An ensemble scenario.
+
+    Returns
+    -------
+    str
+        16 hexadecimal digits.
+    """
     payload = json.dumps({"members": member_sweep(scenario).fingerprint(),
                           "ensemble": dataclasses.asdict(_spec_of(scenario))}, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:16]

@@ -35,7 +35,22 @@ STATUS_FLAGS = {"completed": 0, "diverged": 1}
 
 
 def tail_mean(t: np.ndarray, values: np.ndarray, tail: float = 0.05) -> float:
-    """Mean of ``values`` over the last ``tail`` fraction of the time span (at least one sample)."""
+    """Mean of ``values`` over the last ``tail`` fraction of the time span (at least one sample).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (T), increasing.
+    values : numpy.ndarray
+        The series at those times.
+    tail : float
+        Fraction of the time span ``t[-1] - t[0]``.
+
+    Returns
+    -------
+    float
+        In the series' units; NaN without samples.
+    """
     t = np.asarray(t, dtype=float)
     v = np.asarray(values, dtype=float)
     if t.size == 0:
@@ -51,8 +66,24 @@ def mission_speed(t, speed, waypoint_index) -> tuple[float, float]:
     The window starts at the first sample at which ``waypoint_index`` is above 0 (the first
     waypoint reached: the start from rest is over) and runs to the end; the mean is the
     trapezoidal time average, i.e. the path length flown in the window over its duration
-    (L/T). Returns ``(speed, window_start)``; ``(nan, nan)`` when the first waypoint was never
-    reached or the window holds fewer than two samples.
+    (L/T).
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (T).
+    speed : array_like
+        Speed at those times (L/T).
+    waypoint_index : array_like of int
+        Waypoint steered to at those times.
+
+    Returns
+    -------
+    speed : float
+        The mean speed (L/T).
+    window_start : float
+        Start of the window (T); both NaN when the first waypoint was never reached or the
+        window holds fewer than two samples.
     """
     t = np.asarray(t, dtype=float)
     v = np.asarray(speed, dtype=float)
@@ -66,7 +97,24 @@ def mission_speed(t, speed, waypoint_index) -> tuple[float, float]:
 
 
 def settling_time(t, error, tol: float = 0.01, t_from: float = 0.0) -> float:
-    """First time (after ``t_from``) from which |error| stays below ``tol`` to the end."""
+    """First time (after ``t_from``) from which |error| stays below ``tol`` to the end.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (T).
+    error : array_like
+        The error at those times (rad for a heading error).
+    tol : float
+        The band, in the error's units.
+    t_from : float
+        Earliest time counted (T; e.g. the last setpoint change).
+
+    Returns
+    -------
+    float
+        The time (T); NaN if the error is not within ``tol`` at the end.
+    """
     t = np.asarray(t, dtype=float)
     e = np.abs(np.asarray(error, dtype=float))
     if t.size == 0 or not np.isfinite(e[-1]) or e[-1] >= tol:
@@ -134,5 +182,20 @@ METRICS = {
 
 
 def compute_metrics(res, names, **options) -> dict[str, float]:
-    """The named metrics of one result (``options``: ``tail``, ``settle_tol``)."""
+    """The named metrics of one result.
+
+    Parameters
+    ----------
+    res : Result
+        A run.
+    names : iterable of str
+        Keys of :data:`METRICS` (module docstring).
+    **options
+        ``tail`` (fraction of the run, default 0.05) and ``settle_tol`` (rad, default 0.01).
+
+    Returns
+    -------
+    dict of str -> float
+        NaN where a metric is undefined.
+    """
     return {n: METRICS[n](res, **options) for n in names}

@@ -61,7 +61,32 @@ _STATUS_ERROR = 2
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """A validated sweep: the base scenario (as parsed TOML), axes, metrics and method."""
+    """A validated sweep: the base scenario (as parsed TOML), axes, metrics and method.
+
+    Parameters
+    ----------
+    base : dict
+        The base scenario as parsed TOML.
+    axes : dict of str -> numpy.ndarray
+        ``"section.key"`` -> the values of that axis, in order (C order over the axes).
+    metrics : tuple of str
+        Names of :data:`~headway.analysis.metrics.METRICS` computed per point.
+    keep_series : bool
+        Keep each point's time series in its result (``_t``, ``_series``).
+    method : {"adaptive", "batch"}
+        One run per point, or many per call of the vehicle's batch kernel.
+    source : str
+        Where the sweep came from, for messages.
+    options : dict
+        Options of the metrics (``tail``, ``settle_tol``).
+
+    Attributes
+    ----------
+    shape : tuple of int
+        Points per axis.
+    size : int
+        Points in all.
+    """
 
     base: dict
     axes: dict[str, np.ndarray]
@@ -80,19 +105,51 @@ class SweepSpec:
         return int(np.prod(self.shape)) if self.axes else 1
 
     def point(self, index: int) -> dict[str, float]:
-        """Axis values of the point with flat (C-order) ``index``."""
+        """Axis values of the point with flat (C-order) ``index``.
+
+        Parameters
+        ----------
+        index : int
+            Flat index, ``0 <= index < size``.
+
+        Returns
+        -------
+        dict of str -> float
+            Axis key -> value.
+        """
         idx = np.unravel_index(index, self.shape) if self.axes else ()
         return {k: float(v[i]) for (k, v), i in zip(self.axes.items(), idx)}
 
     def raw_for(self, index: int) -> dict:
-        """The scenario dict of one point."""
+        """The scenario dict of one point.
+
+        Parameters
+        ----------
+        index : int
+            Flat index.
+
+        Returns
+        -------
+        dict
+            The base with the point's axis values set (a copy).
+        """
         raw = copy.deepcopy(self.base)
         for key, value in self.point(index).items():
             _set_key(raw, key, value)
         return raw
 
     def scenario_for(self, index: int):
-        """The validated scenario of sweep point ``index`` (flat index over the axes)."""
+        """The validated scenario of sweep point ``index`` (flat index over the axes).
+
+        Parameters
+        ----------
+        index : int
+            Flat index.
+
+        Returns
+        -------
+        Scenario
+        """
         return parse_scenario(self.raw_for(index), f"{self.source}[{index}]")
 
     def fingerprint(self) -> str:
@@ -153,7 +210,22 @@ def _axis_values(key: str, spec) -> np.ndarray:
 
 
 def parse_sweep(raw: dict, base_dir: Path | str = ".", source: str = "") -> SweepSpec:
-    """Validate a sweep given as a dict (the parsed TOML); the base scenario is read from disk."""
+    """Validate a sweep given as a dict (the parsed TOML); the base scenario is read from disk.
+
+    Parameters
+    ----------
+    raw : dict
+        The sweep's tables (module docstring).
+    base_dir : str or Path
+        Folder the base scenario's path is relative to.
+    source : str
+        Where the sweep came from, for messages.
+
+    Returns
+    -------
+    SweepSpec
+        Every point validated (``ScenarioError`` naming the first bad one).
+    """
     allowed = {"scenario", "axes", "metrics", "method", "options"}
     for k in raw:
         if k not in allowed:
@@ -235,7 +307,17 @@ def parse_sweep(raw: dict, base_dir: Path | str = ".", source: str = "") -> Swee
 
 
 def load_sweep(path) -> SweepSpec:
-    """Read and validate a sweep TOML file."""
+    """Read and validate a sweep TOML file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The sweep file; its base scenario is relative to its folder.
+
+    Returns
+    -------
+    SweepSpec
+    """
     path = Path(path)
     try:
         raw = tomllib.loads(path.read_text())
@@ -249,16 +331,29 @@ def load_sweep(path) -> SweepSpec:
 # -- running points ---------------------------------------------------------------------------
 
 def run_point(spec: SweepSpec, index: int) -> dict[str, Any]:
-    """Simulate one point and return its metrics (and series when kept)."""
+    """Simulate one point and return its metrics (and series when kept).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    index : int
+        Flat index of the point.
+
+    Returns
+    -------
+    dict
+        The metrics, ``_diverged`` and, with ``keep_series``, ``_t`` and ``_series``; a point that
+        raised has NaN metrics, ``status = 2`` and the message in ``_error``.
+    """
     try:
         res = simulate(spec.scenario_for(index))
     except Exception as exc:  # noqa: BLE001 - a failed point is recorded, never fatal to the sweep
-        out = {n: math.nan for n in spec.metrics}
-        if "status" in out:
-            out["status"] = float(_STATUS_ERROR)
-        out["_error"] = f"{type(exc).__name__}: {exc}"
-        return out
-    out = compute_metrics(res, spec.metrics, **spec.options)
+        failed: dict[str, Any] = {n: math.nan for n in spec.metrics}
+        if "status" in failed:
+            failed["status"] = float(_STATUS_ERROR)
+        failed["_error"] = f"{type(exc).__name__}: {exc}"
+        return failed
+    out: dict[str, Any] = compute_metrics(res, spec.metrics, **spec.options)
     if spec.keep_series:
         out["_t"] = np.asarray(res.t)
         out["_series"] = {k: np.asarray(v) for k, v in res.series.items()}
@@ -268,14 +363,27 @@ def run_point(spec: SweepSpec, index: int) -> dict[str, Any]:
 
 def _run_chunk(spec: SweepSpec, indices: list[int]) -> tuple[list[int], list[dict]]:
     if spec.method == "batch":
-        return indices, get_vehicle(spec.base["vehicle"]["kind"]).batch(spec, indices)
+        batch = get_vehicle(spec.base["vehicle"]["kind"]).batch
+        assert batch is not None  # parse_sweep refuses method = "batch" for a vehicle without one
+        return indices, batch(spec, indices)
     return indices, [run_point(spec, i) for i in indices]
 
 
 # -- the journal: one file per finished chunk -------------------------------------------------
 
 def journal_path(output) -> Path:
-    """The folder where the finished points of a sweep into ``output`` are journaled."""
+    """The folder where the finished points of a sweep into ``output`` are journaled.
+
+    Parameters
+    ----------
+    output : str or os.PathLike
+        The sweep's output file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``output + ".partial"``.
+    """
     return Path(str(output) + ".partial")
 
 
@@ -346,9 +454,25 @@ class _Journal:
 class SweepReport:
     """What a call of :func:`run_sweep` did.
 
-    ``up_to_date``: the output was already this sweep's finished dataset (nothing computed);
-    ``interrupted``: the number of the signal that stopped it (0: not stopped), the points done
-    then kept in the journal and ``n_computed`` those finished before the stop.
+    Parameters
+    ----------
+    output : pathlib.Path
+        The output file.
+    n_points : int
+        Points of the sweep.
+    n_computed : int
+        Points computed by this call (before the stop, if stopped).
+    n_already_done : int
+        Points found done (in the journal, or the finished output).
+    n_diverged, n_failed : int
+        Points that diverged, or raised.
+    errors : list of str
+        Messages of the failed points.
+    up_to_date : bool
+        The output was already this sweep's finished dataset (nothing computed).
+    interrupted : int
+        The number of the signal that stopped it (0: not stopped); the points done then are kept
+        in the journal.
     """
 
     output: Path
@@ -363,7 +487,17 @@ class SweepReport:
 
 
 def output_fingerprint(output) -> str | None:
-    """The fingerprint recorded in a finished sweep dataset (``None`` if it is not one)."""
+    """The fingerprint recorded in a finished sweep dataset (``None`` if it is not one).
+
+    Parameters
+    ----------
+    output : str or os.PathLike
+        A ``.nc`` or ``.zarr`` output.
+
+    Returns
+    -------
+    str or None
+    """
     ds = _open_output(output)
     if ds is None:
         return None
@@ -401,6 +535,15 @@ def local_cluster(n_workers: int | None = None):
 
     Parallelism comes from the processes: a numba kernel running on every core in each of them
     would oversubscribe the machine.
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes (default: the number of cores).
+
+    Returns
+    -------
+    distributed.LocalCluster
     """
     from dask.distributed import LocalCluster
 
@@ -476,9 +619,12 @@ def run_sweep(
         writes is "finished" for a later call only if its ``fingerprint`` attribute is
         ``spec.fingerprint()`` (ensembles, :mod:`headway.analysis.ensemble`).
 
-    A stop requested by a signal (:func:`headway.simulation.interrupt.requested`) ends the run
-    within a moment: the points finished so far stay in the journal, nothing is assembled, and
-    the report's ``interrupted`` is the signal's number.
+    Returns
+    -------
+    SweepReport
+        A stop requested by a signal (:func:`headway.simulation.interrupt.requested`) ends the run
+        within a moment: the points finished so far stay in the journal, nothing is assembled,
+        and the report's ``interrupted`` is the signal's number.
     """
     output = Path(output)
     if output.suffix not in (".nc", ".zarr"):
@@ -587,6 +733,15 @@ def load_partial(output):
     the boolean variable ``done`` marks the finished ones (global attributes ``partial = 1``,
     ``n_done``, ``n_points``). Each journal chunk is written atomically, so this can be read at
     any moment while the sweep runs. Raises ``FileNotFoundError`` when there is no journal.
+
+    Parameters
+    ----------
+    output : str or os.PathLike
+        The sweep's output file (its journal is ``output + ".partial"``).
+
+    Returns
+    -------
+    xarray.Dataset
     """
     import pickle
 

@@ -28,13 +28,37 @@ __all__ = ["LineOfSight", "GuidanceOutput", "nearest_branch"]
 
 
 def nearest_branch(angle: float, reference: float) -> float:
-    """``angle + 2 pi n`` closest to ``reference``."""
+    """``angle + 2 pi n`` closest to ``reference``.
+
+    Parameters
+    ----------
+    angle, reference : float
+        Angles (rad).
+
+    Returns
+    -------
+    float
+        The angle on the branch within pi of ``reference`` (rad).
+    """
     return reference + math.remainder(angle - reference, 2.0 * math.pi)
 
 
 @dataclass(frozen=True)
 class GuidanceOutput:
-    """Desired heading (rad), the index of the waypoint being steered to, cross-track error (L)."""
+    """Desired heading (rad), the index of the waypoint being steered to, cross-track error (L).
+
+    Parameters
+    ----------
+    theta_desired : float
+        Line-of-sight heading (rad, counter-clockwise from the lab x axis), on the branch nearest
+        the vehicle's heading.
+    waypoint_index : int
+        Waypoint steered to (``len(waypoints)`` once all are reached).
+    cross_track_error : float
+        Signed distance from the leg (L, positive to the left of it; 0 once done).
+    done : bool
+        Every waypoint has been reached.
+    """
 
     theta_desired: float
     waypoint_index: int
@@ -66,7 +90,18 @@ class LineOfSight:
     start: tuple[float, float] | None = None
 
     def starting_at(self, x: float, y: float) -> "LineOfSight":
-        """This guidance with the first leg starting at (x, y) unless a start was given."""
+        """This guidance with the first leg starting at (x, y) unless a start was given.
+
+        Parameters
+        ----------
+        x, y : float
+            The vehicle's initial position (lab frame, L).
+
+        Returns
+        -------
+        LineOfSight
+            ``self`` if it has a start, else a copy starting at ``(x, y)``.
+        """
         if self.start is not None:
             return self
         return LineOfSight(self.waypoints, self.acceptance_radius, self.lookahead, (float(x), float(y)))
@@ -82,7 +117,21 @@ class LineOfSight:
         return a, self.waypoints[index]
 
     def advance(self, index: int, x: float, y: float) -> int:
-        """The waypoint index after skipping every waypoint already within the acceptance radius."""
+        """The waypoint index after skipping every waypoint already within the acceptance radius.
+
+        Parameters
+        ----------
+        index : int
+            Waypoint steered to so far.
+        x, y : float
+            The vehicle's position (lab frame, L).
+
+        Returns
+        -------
+        int
+            The first waypoint from ``index`` on farther than ``acceptance_radius`` (``len(waypoints)``
+            when none is).
+        """
         while index < len(self.waypoints):
             wx, wy = self.waypoints[index]
             if math.hypot(x - wx, y - wy) > self.acceptance_radius:
@@ -91,7 +140,20 @@ class LineOfSight:
         return index
 
     def cross_track(self, index: int, x: float, y: float) -> float:
-        """Signed distance (L) of (x, y) from leg ``index`` (positive to the left); 0 once done."""
+        """Signed distance (L) of (x, y) from leg ``index`` (positive to the left); 0 once done.
+
+        Parameters
+        ----------
+        index : int
+            The leg, ending at waypoint ``index``.
+        x, y : float
+            The position (lab frame, L).
+
+        Returns
+        -------
+        float
+            Cross-track error (L).
+        """
         if index >= len(self.waypoints):
             return 0.0
         (ax, ay), (bx, by) = self._leg(index)

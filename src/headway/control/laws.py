@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 
@@ -80,6 +80,19 @@ class Gains(NamedTuple):
     ``input = kp clip(theta - theta_ref(t), +-e_max) + ki xi + kd theta_rate`` with the reference
     ``theta_ref(t) = theta_d + wave_amplitude sin(wave_frequency t + wave_phase)`` (a constant
     ``theta_d`` but for :class:`Gait`).
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain with the law's sign folded in (input units per rad).
+    theta_d : float
+        Desired heading on the segment (rad, counter-clockwise from the lab x axis).
+    ki, kd : float
+        Integral (input units per rad T) and derivative (input units per rad/T) gains, signed.
+    e_max : float
+        Clip of the proportional term's error (rad; ``inf``: none).
+    wave_amplitude, wave_frequency, wave_phase : float
+        The reference's oscillation (rad, rad/T, rad; :class:`Gait`), 0 for the other laws.
     """
 
     kp: float
@@ -92,18 +105,60 @@ class Gains(NamedTuple):
     wave_phase: float = 0.0
 
     def reference(self, t: float = 0.0) -> float:
-        """The heading reference at time ``t`` (rad)."""
+        """The heading reference at time ``t`` (rad).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            ``theta_ref(t)`` (rad).
+        """
         if not self.wave_amplitude:
             return self.theta_d
         return self.theta_d + self.wave_amplitude * math.sin(self.wave_frequency * t + self.wave_phase)
 
     def error(self, theta: float, t: float = 0.0) -> float:
-        """Heading error theta - theta_ref(t) (rad), clipped to +-e_max."""
+        """Heading error theta - theta_ref(t) (rad), clipped to +-e_max.
+
+        Parameters
+        ----------
+        theta : float
+            Heading (rad).
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The clipped error (rad).
+        """
         e = theta - self.theta_d if not self.wave_amplitude else theta - self.reference(t)
         return e if self.e_max == math.inf else min(max(e, -self.e_max), self.e_max)
 
     def input(self, theta: float, theta_rate: float = 0.0, xi: float = 0.0, t: float = 0.0) -> float:
-        """The input for heading ``theta``, heading rate ``theta_rate`` and integral ``xi`` at ``t``."""
+        """The input for heading ``theta``, heading rate ``theta_rate`` and integral ``xi`` at ``t``.
+
+        Parameters
+        ----------
+        theta : float
+            Heading (rad).
+        theta_rate : float
+            Heading rate (rad/T).
+        xi : float
+            Integral of the unclipped heading error (rad T).
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            ``kp clip(theta - theta_ref(t), +-e_max) + ki xi + kd theta_rate``, in the vehicle's
+            input units (cart: c'', L/T^2; foil: camber rate).
+        """
         u = self.kp * self.error(theta, t)
         if self.ki:
             u += self.ki * xi
@@ -113,7 +168,27 @@ class Gains(NamedTuple):
 
     def solve_with_rate(self, theta: float, xi: float, rate0: float, rate_per_input: float, t: float = 0.0) -> float:
         """The input ``u`` when the heading rate itself depends on it: ``theta_rate = rate0 +
-        rate_per_input u`` (exact for a vehicle whose velocity is affine in its input)."""
+        rate_per_input u`` (exact for a vehicle whose velocity is affine in its input).
+
+        Parameters
+        ----------
+        theta : float
+            Heading (rad).
+        xi : float
+            Integral of the heading error (rad T).
+        rate0 : float
+            Heading rate at zero input (rad/T).
+        rate_per_input : float
+            Derivative of the heading rate with respect to the input.
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The input ``u`` solving ``u = input(theta, rate0 + rate_per_input u, xi, t)``
+            (``ZeroDivisionError`` when ``kd rate_per_input = 1``).
+        """
         u0 = self.input(theta, rate0, xi, t)
         if not self.kd:
             return u0
@@ -123,16 +198,35 @@ class Gains(NamedTuple):
         return u0 / den
 
     def state_rate(self, theta: float, t: float = 0.0) -> float:
-        """d xi / dt: the unclipped heading error."""
+        """d xi / dt: the unclipped heading error.
+
+        Parameters
+        ----------
+        theta : float
+            Heading (rad).
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            ``theta - theta_ref(t)`` (rad).
+        """
         return theta - self.theta_d if not self.wave_amplitude else theta - self.reference(t)
 
 
 class PackedLaw(NamedTuple):
     """A law as the compiled cart batch reads it.
 
-    ``code``: :data:`LAW_NONE`, :data:`LAW_FEEDBACK` or :data:`LAW_PRESCRIBED`; ``seg_t``, ``seg_kp``,
-    ``seg_theta_d``: the piecewise-constant segments of a feedback law (sign folded into ``kp``);
-    ``prescribed``: ``(offset, amplitude, frequency, phase)``.
+    Parameters
+    ----------
+    code : int
+        :data:`LAW_NONE`, :data:`LAW_FEEDBACK` or :data:`LAW_PRESCRIBED`.
+    seg_t, seg_kp, seg_theta_d : tuple of float
+        The piecewise-constant segments of a feedback law: start times (T), gains (sign folded
+        in) and desired headings (rad).
+    prescribed : tuple of float
+        ``(offset, amplitude, frequency, phase)`` of a prescribed law (L, L, rad/T, rad).
     """
 
     code: int
@@ -149,9 +243,31 @@ class Controller:
     For :class:`Waypoints` it holds the waypoint steered to and the desired heading computed at the
     last tick, and a log of ticks ``(t, waypoint index, theta_d)``; for the other feedback laws it
     only reads their schedules.
+
+    Parameters
+    ----------
+    law : Proportional
+        The feedback law (any of :class:`Proportional`, :class:`PID`, :class:`Gait`, :class:`Waypoints`).
+    index : int
+        Waypoint steered to (:class:`Waypoints`).
+    theta_d : float
+        Desired heading computed at the last tick (rad; :class:`Waypoints`, NaN before the first).
+    done : bool
+        The last waypoint has been reached.
+    t_done : float
+        Tick at which it was reached (T; NaN until then).
+    log : list
+        The ticks: ``(t, waypoint index, theta_d)`` for :class:`Waypoints`, ``(t, speed measured,
+        frequency)`` for the speed loop of a :class:`Gait`.
+    frequency, phase : float
+        The :class:`Gait` wave's frequency and phase now (rad/T, rad), adapted by its speed loop.
+    speed_measured : float
+        Mean speed over the last window (L/T; NaN until a window has passed).
+    history : list of (t, x, y)
+        The speed loop's tick positions over the last window (T, L, L).
     """
 
-    law: "Proportional"
+    law: Proportional | Waypoints
     index: int = 0
     theta_d: float = math.nan
     done: bool = False
@@ -170,7 +286,17 @@ class Controller:
             self.frequency, self.phase = float(self.law.frequency), float(self.law.phase)
 
     def tick(self, t: float, x: float, y: float, theta: float) -> None:
-        """A controller tick at ``t`` with the vehicle's reference point at ``(x, y)``, heading ``theta``."""
+        """A controller tick at ``t`` with the vehicle's reference point at ``(x, y)``, heading ``theta``.
+
+        Parameters
+        ----------
+        t : float
+            Time of the tick (T).
+        x, y : float
+            Position of the vehicle's reference point (lab frame, L).
+        theta : float
+            Heading (rad, counter-clockwise from the lab x axis).
+        """
         law = self.law
         if isinstance(law, Waypoints):
             out = law.guidance(self.index, float(x), float(y), float(theta))
@@ -190,6 +316,8 @@ class Controller:
         and limited to ``[frequency_min, frequency_max]``, with the wave's phase kept continuous.
         """
         law = self.law
+        assert isinstance(law, Gait) and law.speed is not None and law.window is not None and law.tick is not None, \
+            "tick() runs the loop of a Gait with a speed; its driver sets window and tick"
         self.history.append((t, x, y))
         start = t - law.window
         while len(self.history) > 1 and self.history[1][0] <= start + 1e-12:
@@ -206,17 +334,49 @@ class Controller:
 
     def held(self, t):
         """Waypoint index and desired heading in force at the times ``t`` (right-continuous in the
-        tick log; arrays, for the output of a :class:`Waypoints` run)."""
+        tick log; arrays, for the output of a :class:`Waypoints` run).
+
+        Parameters
+        ----------
+        t : array_like
+            Times (T); the log must hold at least one tick.
+
+        Returns
+        -------
+        index, theta_d : numpy.ndarray
+            Waypoint index and desired heading (rad) at each time.
+        """
         tt = np.array([e[0] for e in self.log])
         i = np.clip(np.searchsorted(tt, np.asarray(t) + 1e-9, side="right") - 1, 0, len(tt) - 1)
         return np.array([e[1] for e in self.log])[i], np.array([e[2] for e in self.log])[i]
 
     def setpoint(self, t: float) -> float:
-        """The desired heading in force at ``t`` (rad)."""
+        """The desired heading in force at ``t`` (rad).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The last tick's heading (:class:`Waypoints`), else the law's ``heading(t)`` (rad).
+        """
         return self.theta_d if isinstance(self.law, Waypoints) else self.law.heading(t)
 
     def gains(self, t: float) -> Gains:
-        """The law frozen on the segment that starts at ``t``."""
+        """The law frozen on the segment that starts at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Start of the segment (T).
+
+        Returns
+        -------
+        Gains
+        """
         law = self.law
         s = law.sign
         if isinstance(law, Gait):
@@ -239,25 +399,64 @@ class _Feedback:
     n_states = 0
 
     def controller(self) -> Controller:
-        """The law's memory for one run."""
-        return Controller(self)
+        """The law's memory for one run.
+
+        Returns
+        -------
+        Controller
+        """
+        return Controller(cast("Proportional | Waypoints", self))  # _Feedback is only their shared part
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """Controller ticks strictly inside ``(t0, t1)`` (none: only :class:`Waypoints` samples)."""
+        """Controller ticks strictly inside ``(t0, t1)`` (none: only :class:`Waypoints` samples).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+        """
         return []
 
     def reference(self, t: float) -> float:
         """The heading reference at time ``t`` (rad): the setpoint schedule, for :class:`Gait` with
-        its wave (for :class:`Waypoints`: see its controller's log)."""
+        its wave (for :class:`Waypoints`: see its controller's log).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+        """
         return self.controller().gains(t).reference(t)
 
     def pack(self, t_final: float) -> PackedLaw:
-        """The law for the compiled cart batch (proportional action only)."""
-        if self.n_states or self.heading_error_max != math.inf or self.ticks(0.0, t_final) or isinstance(self, Gait):
+        """The law for the compiled cart batch (proportional action only).
+
+        Parameters
+        ----------
+        t_final : float
+            End of the run (T): the gain and setpoint steps before it are packed.
+
+        Returns
+        -------
+        PackedLaw
+            ``ValueError`` for a law the batch does not run (:class:`PID`, :class:`Waypoints`,
+            :class:`Gait`, or a clipped error).
+        """
+        law = cast("Proportional | Waypoints", self)  # _Feedback is only their shared part
+        if law.n_states or law.heading_error_max != math.inf or law.ticks(0.0, t_final) \
+                or isinstance(law, (Gait, Waypoints)):  # Waypoints: already refused by its n_states
             raise ValueError(f"the batch integrator runs the proportional law only, not {self!r}")
-        times = sorted({0.0, *self.breakpoints(0.0, t_final)})
-        return PackedLaw(LAW_FEEDBACK, tuple(times), tuple(self.sign * self.kp(t) for t in times),
-                         tuple(self.heading(t) for t in times))
+        times = sorted({0.0, *law.breakpoints(0.0, t_final)})
+        return PackedLaw(LAW_FEEDBACK, tuple(times), tuple(law.sign * law.kp(t) for t in times),
+                         tuple(law.heading(t) for t in times))
 
 
 @dataclass(frozen=True)
@@ -276,10 +475,21 @@ class Proportional(_Feedback):
         The error the law acts on is clipped to ``+-heading_error_max`` (rad; ``inf``: none): a
         large turn is then flown at the bounded input ``kp heading_error_max``, with the law's
         single time scale kept (so the gain-to-speed symmetry holds).
+
+    Examples
+    --------
+    >>> from headway import Proportional
+    >>> law = Proportional(kp=2.0, heading=0.5)       # steer to 0.5 rad
+    >>> gains = law.controller().gains(0.0)           # frozen on the segment from t = 0
+    >>> round(gains.input(theta=0.6), 6)              # sign kp (theta - theta_d)
+    0.2
+    >>> stepped = Proportional(kp=[[0.0, 1.0], [5.0, 2.0]])   # the gain doubles at t = 5
+    >>> stepped.kp(6.0), stepped.breakpoints(0.0, 10.0)
+    (2.0, [5.0])
     """
 
     kp: Schedule
-    heading: Schedule = 0.0
+    heading: Schedule = Schedule.constant(0.0)  # a number given is made a Schedule (__post_init__)
     sign: float = 1.0
     heading_error_max: float = field(default=math.inf, kw_only=True)
 
@@ -292,11 +502,34 @@ class Proportional(_Feedback):
         object.__setattr__(self, "heading", as_schedule(self.heading, "heading"))
 
     def error(self, t: float, theta: float) -> float:
-        """Heading error theta - theta_desired(t) (rad), unclipped."""
+        """Heading error theta - theta_desired(t) (rad), unclipped.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+        theta : float
+            Heading (rad).
+
+        Returns
+        -------
+        float
+        """
         return theta - self.heading(t)
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """Times in (t0, t1) where the gain or the setpoint jumps."""
+        """Times in (t0, t1) where the gain or the setpoint jumps.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Sorted times (T).
+        """
         return sorted(set(self.kp.breakpoints(t0, t1)) | set(self.heading.breakpoints(t0, t1)))
 
 
@@ -322,6 +555,16 @@ class PID(Proportional):
     kd : float
         Derivative gain (input units per rad/time), >= 0: damping that does not depend on the
         vehicle's speed.
+
+    Examples
+    --------
+    >>> from headway import PID
+    >>> law = PID(kp=1.0, heading=0.0, ki=0.2, kd=0.5)
+    >>> law.n_states                                  # the integral of the heading error
+    1
+    >>> gains = law.controller().gains(0.0)
+    >>> round(gains.input(theta=0.1, theta_rate=-0.2, xi=0.05), 6)   # kp e + ki xi + kd theta'
+    0.01
     """
 
     ki: float = 0.0
@@ -373,9 +616,21 @@ class Gait(Proportional):
         frequency`` of the starting wave.
     frequency_min, frequency_max : float
         Limits of the adapted frequency (rad/T).
+
+    Examples
+    --------
+    >>> import math
+    >>> from headway import Gait
+    >>> law = Gait(kp=1.0, heading=0.0, amplitude=0.2, frequency=2 * math.pi)
+    >>> gains = law.controller().gains(0.0)
+    >>> round(gains.reference(0.25), 6)               # heading + amplitude sin(frequency t + phase)
+    0.2
+    >>> held = Gait(kp=1.0, amplitude=0.2, frequency=6.0, speed=0.1, tick=0.05)   # speed loop
+    >>> [round(t, 6) for t in held.ticks(0.0, 0.2)]
+    [0.05, 0.1, 0.15]
     """
 
-    amplitude: Schedule = 0.0
+    amplitude: Schedule = Schedule.constant(0.0)
     frequency: float = 1.0
     phase: float = 0.0
     speed: Schedule | None = None
@@ -409,11 +664,33 @@ class Gait(Proportional):
                 check_number("tick", self.tick, minimum=0.0, strict=True)
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """Gain, setpoint and amplitude steps in (t0, t1)."""
+        """Gain, setpoint and amplitude steps in (t0, t1).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Sorted times (T).
+        """
         return sorted(set(super().breakpoints(t0, t1)) | set(self.amplitude.breakpoints(t0, t1)))
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """The speed loop's ticks strictly inside ``(t0, t1)`` (none without a ``speed``)."""
+        """The speed loop's ticks strictly inside ``(t0, t1)`` (none without a ``speed``).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            The multiples of ``tick`` inside it (T).
+        """
         if self.speed is None:
             return []
         if self.tick is None:
@@ -453,6 +730,19 @@ class Waypoints(_Feedback):
         End the run (status ``"completed"``) at the first tick after the last waypoint is reached.
     heading_error_max : float
         Clip of the error of the proportional term (rad).
+
+    Examples
+    --------
+    >>> from headway import LineOfSight, Waypoints
+    >>> guidance = LineOfSight(((10.0, 0.0), (10.0, 10.0)), acceptance_radius=0.5, lookahead=2.0,
+    ...                        start=(0.0, 0.0))
+    >>> law = Waypoints(guidance, kp=1.0, tick=0.1)
+    >>> controller = law.controller()
+    >>> controller.tick(0.0, 0.0, 1.0, 0.0)           # at (0, 1), heading 0: left of the first leg
+    >>> round(controller.setpoint(0.0), 4)            # turn right, back onto the leg
+    -0.4636
+    >>> [round(t, 6) for t in law.ticks(0.0, 0.35)]
+    [0.1, 0.2, 0.3]
     """
 
     guidance: LineOfSight
@@ -478,7 +768,18 @@ class Waypoints(_Feedback):
         check_bool("stop_when_done", self.stop_when_done)
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """Controller ticks strictly inside ``(t0, t1)``."""
+        """Controller ticks strictly inside ``(t0, t1)``.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            The multiples of ``tick`` inside it (T).
+        """
         if self.tick is None:
             raise ValueError("Waypoints.tick is unset: the vehicle's driver sets its default")
         n = math.floor(t0 / self.tick) + 1
@@ -490,12 +791,35 @@ class Waypoints(_Feedback):
         return out
 
     def is_tick(self, t: float) -> bool:
-        """Whether ``t`` is a controller tick (to round-off)."""
+        """Whether ``t`` is a controller tick (to round-off).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        bool
+        """
+        if self.tick is None:
+            raise ValueError("Waypoints.tick is unset: the vehicle's driver sets its default")
         q = t / self.tick
         return abs(q - round(q)) <= 1e-9 * max(1.0, abs(q))
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """Gain steps in ``(t0, t1)`` (the ticks are given by :meth:`ticks`)."""
+        """Gain steps in ``(t0, t1)`` (the ticks are given by :meth:`ticks`).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Sorted times (T).
+        """
         return self.kp.breakpoints(t0, t1)
 
 
@@ -511,6 +835,14 @@ class Prescribed:
         rad per time unit.
     phase : float
         rad.
+
+    Examples
+    --------
+    >>> import math
+    >>> from headway import Prescribed
+    >>> law = Prescribed(offset=0.0, amplitude=0.1, frequency=2.0)
+    >>> round(law.value(math.pi / 4), 6), round(law.rate(0.0), 6), round(law.acceleration(math.pi / 4), 6)
+    (0.1, 0.2, -0.4)
     """
 
     offset: float = 0.0
@@ -527,48 +859,153 @@ class Prescribed:
             check_number(k, getattr(self, k))
 
     def value(self, t: float) -> float:
-        """q(t)."""
+        """q(t).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The internal variable (its units).
+        """
         return self.offset + self.amplitude * math.sin(self.frequency * t + self.phase)
 
     def rate(self, t: float) -> float:
-        """dq/dt at ``t``."""
+        """dq/dt at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The internal variable's rate (its units per T).
+        """
         return self.amplitude * self.frequency * math.cos(self.frequency * t + self.phase)
 
     def acceleration(self, t: float) -> float:
-        """d^2q/dt^2 at ``t``."""
+        """d^2q/dt^2 at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            The internal variable's acceleration (its units per T^2).
+        """
         return -self.amplitude * self.frequency**2 * math.sin(self.frequency * t + self.phase)
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """None: the law is smooth in time."""
+        """None: the law is smooth in time.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Empty.
+        """
         return []
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """None."""
+        """None.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Empty.
+        """
         return []
 
     def pack(self, t_final: float) -> PackedLaw:
-        """The law for the compiled cart batch."""
+        """The law for the compiled cart batch.
+
+        Parameters
+        ----------
+        t_final : float
+            End of the run (T; unused: the law is one sinusoid).
+
+        Returns
+        -------
+        PackedLaw
+        """
         return PackedLaw(LAW_PRESCRIBED, prescribed=(self.offset, self.amplitude, self.frequency, self.phase))
 
 
 @dataclass(frozen=True)
 class NoControl:
-    """The internal variable is held fixed at its initial value (its rate is zero)."""
+    """The internal variable is held fixed at its initial value (its rate is zero).
+
+    Examples
+    --------
+    >>> from headway import NoControl
+    >>> law = NoControl()
+    >>> law.name, law.feedback, law.breakpoints(0.0, 10.0)
+    ('none', False, [])
+    """
 
     name = "none"
     feedback = False
     n_states = 0
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """None: the law is smooth in time."""
+        """None: the law is smooth in time.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Empty.
+        """
         return []
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """None."""
+        """None.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Empty.
+        """
         return []
 
     def pack(self, t_final: float) -> PackedLaw:
-        """The law for the compiled cart batch."""
+        """The law for the compiled cart batch.
+
+        Parameters
+        ----------
+        t_final : float
+            End of the run (T; unused).
+
+        Returns
+        -------
+        PackedLaw
+        """
         return PackedLaw(LAW_NONE)
 
 

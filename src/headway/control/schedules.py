@@ -43,12 +43,31 @@ class Schedule:
 
     @classmethod
     def constant(cls, value: float) -> "Schedule":
-        """A schedule with one value for all time."""
+        """A schedule with one value for all time.
+
+        Parameters
+        ----------
+        value : float
+
+        Returns
+        -------
+        Schedule
+        """
         return cls((0.0,), (float(value),))
 
     @classmethod
     def from_pairs(cls, pairs) -> "Schedule":
-        """Build from ``[[t0, v0], [t1, v1], ...]``."""
+        """Build from ``[[t0, v0], [t1, v1], ...]``.
+
+        Parameters
+        ----------
+        pairs : iterable of (float, float)
+            ``(time, value)`` breakpoints, times strictly increasing.
+
+        Returns
+        -------
+        Schedule
+        """
         pairs = list(pairs)
         return cls(tuple(float(p[0]) for p in pairs), tuple(float(p[1]) for p in pairs))
 
@@ -57,7 +76,18 @@ class Schedule:
         return self.values[max(i, 0)]
 
     def breakpoints(self, t_start: float, t_end: float) -> list[float]:
-        """Times strictly inside ``(t_start, t_end)`` at which the value changes."""
+        """Times strictly inside ``(t_start, t_end)`` at which the value changes.
+
+        Parameters
+        ----------
+        t_start, t_end : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Breakpoint times, increasing (a breakpoint repeating the previous value is left out).
+        """
         out = []
         for t, v_prev, v in zip(self.times[1:], self.values, self.values[1:]):
             if t_start < t < t_end and v != v_prev:
@@ -77,6 +107,19 @@ def as_schedule(value, name: str, *, positive: bool = False) -> Schedule:
     """A :class:`Schedule` from a number, a Schedule or ``[[t0, v0], [t1, v1], ...]``.
 
     Raises :class:`~headway.validation.ParameterError` (a ``ValueError``) naming ``name``.
+
+    Parameters
+    ----------
+    value : number, Schedule or sequence of (time, value)
+        The schedule or what it is built from.
+    name : str
+        The parameter's name, for the error.
+    positive : bool
+        Require every value to be > 0.
+
+    Returns
+    -------
+    Schedule
     """
     if isinstance(value, Schedule):
         sched = value

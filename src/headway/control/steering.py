@@ -56,6 +56,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 
@@ -120,10 +121,21 @@ class Steering:
         Controller ticks per gait period (>= 4).
     params : CartParameters or None
         The cart steered (set by :meth:`bind`).
+
+    Examples
+    --------
+    >>> from headway import CartParameters, Steering
+    >>> cart = CartParameters(a=3.0, b=2.0, M=1.0, J=4.0, m=0.5)
+    >>> law = Steering(heading=1.0, speed=0.05).bind(cart, c_max=4.0)   # the driver does this
+    >>> bands = law.bands()
+    >>> round(bands["c_crit"], 3)       # thrust gaits inside |c| < c_crit, brake gaits beyond it
+    2.449
+    >>> round(law.period, 4), round(law.tick, 4)      # 2 pi / frequency, period / ticks_per_period
+    (6.2832, 1.0472)
     """
 
-    heading: Schedule = 0.0
-    speed: Schedule = 0.05
+    heading: Schedule = Schedule.constant(0.0)  # a number given is made a Schedule (__post_init__)
+    speed: Schedule = Schedule.constant(0.05)
     frequency: float = 1.0
     heading_tolerance: float = 0.003
     speed_tolerance: float = 0.01
@@ -176,9 +188,22 @@ class Steering:
              start: tuple[float, float] | None = None) -> "Steering":
         """The law for the cart ``params`` with the rail ``c_max`` (L; the law's own ``c_max`` wins).
 
-        ``start``: the initial position (L), where the first leg of ``guidance`` begins. Raises
-        ``ValueError`` when the cart cannot be steered so: ``J >= a b M`` (no forward thrust), no
-        rail given, or a rail within the critical offset (no braking).
+        Raises ``ValueError`` when the cart cannot be steered so: ``J >= a b M`` (no forward
+        thrust), no rail given, or a rail within the critical offset (no braking).
+
+        Parameters
+        ----------
+        params : CartParameters
+            The cart steered.
+        c_max : float, optional
+            The vehicle's rail, ``|c| <= c_max`` (L); used when the law has no ``c_max`` of its own.
+        start : (float, float), optional
+            The initial position (lab frame, L), where the first leg of ``guidance`` begins.
+
+        Returns
+        -------
+        Steering
+            A copy of the law with ``params``, ``c_max`` and the guidance's start set.
         """
         guidance = self.guidance
         if guidance is not None and start is not None:
@@ -196,17 +221,44 @@ class Steering:
         return replace(self, params=params, c_max=float(c_max), guidance=guidance)
 
     def controller(self) -> "SteeringController":
-        """The law's memory for one run (needs :meth:`bind` first)."""
+        """The law's memory for one run (needs :meth:`bind` first).
+
+        Returns
+        -------
+        SteeringController
+        """
         if self.params is None:
             raise ValueError("Steering.params is unset: the cart's driver binds the law to the cart (Steering.bind)")
         return SteeringController(self)
 
     def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """None: requests are read at the ticks."""
+        """None: requests are read at the ticks.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Empty.
+        """
         return []
 
     def ticks(self, t0: float, t1: float) -> list[float]:
-        """Controller ticks strictly inside ``(t0, t1)``: the multiples of :attr:`tick`."""
+        """Controller ticks strictly inside ``(t0, t1)``: the multiples of :attr:`tick`.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The interval (T).
+
+        Returns
+        -------
+        list of float
+            Tick times (T), increasing.
+        """
         h = self.tick
         n, out = math.floor(t0 / h) + 1, []
         while n * h < t1 - 1e-12 * max(1.0, abs(t1)):
@@ -216,25 +268,68 @@ class Steering:
         return out
 
     def is_tick(self, t: float) -> bool:
-        """Whether ``t`` is a controller tick (to round-off)."""
+        """Whether ``t`` is a controller tick (to round-off).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        bool
+        """
         q = t / self.tick
         return abs(q - round(q)) <= 1e-9 * max(1.0, abs(q))
 
     def reference(self, t: float) -> float:
-        """The heading schedule at ``t`` (rad; with ``guidance`` see the controller's log)."""
+        """The heading schedule at ``t`` (rad; with ``guidance`` see the controller's log).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            Desired heading (rad).
+        """
         return self.heading(t)
 
     def pack(self, t_final: float):
-        """Not available: the compiled batch runs the proportional law only."""
+        """Not available: the compiled batch runs the proportional law only.
+
+        Parameters
+        ----------
+        t_final : float
+            End of the run (T); always raises ``ValueError``.
+        """
         raise ValueError("the batch integrator runs the proportional law only, not the steering law")
 
     def output_series(self, ctl: "SteeringController", t, y) -> tuple[np.ndarray, np.ndarray, dict]:
         """What a run of the law adds to its output, at the sample times ``t`` with states ``y``.
 
-        Returns ``(theta_desired, kp, extra)``: the desired heading held since the last tick (rad),
-        NaN for the gain (the law has none), and the series ``steering_phase`` (:data:`PHASES`),
-        ``requested_speed`` (L/T), ``settled_heading`` (``theta + N / (A p2)``, rad), ``spin``
-        (``N``, M^2 L^2/T) and, with ``guidance``, ``waypoint_index`` and ``cross_track_error`` (L).
+        Parameters
+        ----------
+        ctl : SteeringController
+            The run's controller, with its tick log.
+        t : array_like
+            Sample times (T), shape ``(n,)``.
+        y : array_like
+            States at those times, shape ``(n, 6 or more)``: ``(x, y, theta, p1, p2, c, ...)`` of
+            :mod:`headway.models.cart`.
+
+        Returns
+        -------
+        theta_desired : numpy.ndarray
+            The desired heading held since the last tick (rad).
+        kp : numpy.ndarray
+            NaN (the law has no gain).
+        extra : dict of str -> numpy.ndarray
+            The series ``steering_phase`` (:data:`PHASES`), ``requested_speed`` (L/T),
+            ``settled_heading`` (``theta + N / (A p2)``, rad), ``spin`` (``N``, M^2 L^2/T) and, with
+            ``guidance``, ``waypoint_index`` and ``cross_track_error`` (L).
         """
         t = np.asarray(t, dtype=float)
         y = np.asarray(y, dtype=float)
@@ -244,6 +339,7 @@ class Steering:
             phase, th_d, speed, index = (np.zeros(len(t), int), np.full(len(t), np.nan), np.full(len(t), np.nan),
                                          np.zeros(len(t), int))
         p = self.params
+        assert p is not None, "bound by bind()"
         extra = {"steering_phase": phase.astype(int), "requested_speed": speed.astype(float),
                  "settled_heading": np.asarray(cs.settled_heading(p, y[:, 2], y[:, 3], y[:, 4], y[:, 5]), float),
                  "spin": np.asarray(cs.spin(p, y[:, 3], y[:, 4], y[:, 5]), float)}
@@ -255,7 +351,20 @@ class Steering:
         return th_d.astype(float), np.full(len(t), np.nan), extra
 
     def run_attributes(self, ctl: "SteeringController", series: dict) -> dict:
-        """Attributes of a run: the law's settings, its bands (L) and, with ``guidance``, the mission's."""
+        """Attributes of a run: the law's settings, its bands (L) and, with ``guidance``, the mission's.
+
+        Parameters
+        ----------
+        ctl : SteeringController
+            The run's controller (its number of decisions is recorded).
+        series : dict
+            The run's output series (with ``guidance``: its ``waypoint_index``).
+
+        Returns
+        -------
+        dict
+            Attribute name -> value, for :class:`~headway.simulation.result.Result` ``attrs``.
+        """
         out = {"frequency": self.frequency, "heading_schedule": self.heading.to_pairs(),
                "speed_schedule": self.speed.to_pairs(), "heading_tolerance": self.heading_tolerance,
                "speed_tolerance": self.speed_tolerance, "low_speed": self.low_speed, "c_max": self.c_max,
@@ -263,6 +372,7 @@ class Steering:
                **{f"steering_{k}": v for k, v in self.bands().items()}}
         if self.guidance is not None:
             g = self.guidance
+            assert g.start is not None, "bind() starts the first leg"
             reached = int(series["waypoint_index"][-1]) if len(series["waypoint_index"]) else 0
             out.update(waypoints=[list(w) for w in g.waypoints], acceptance_radius=g.acceptance_radius,
                        lookahead=g.lookahead, waypoint_start=list(g.start), stop_when_done=int(self.stop_when_done),
@@ -277,6 +387,7 @@ class Steering:
         c_max - d]``); ``thrust_limit`` (a thrust gait stays within ``|c| <= thrust_limit``);
         ``turn_offset`` (the largest bias of the ratchet's speed-up).
         """
+        assert self.params is not None and self.c_max is not None, "bound by bind()"
         c_crit = cs.critical_offset(self.params)
         d = min(0.1, 0.1 * (self.c_max - c_crit))
         lo, hi = c_crit + d, self.c_max - d
@@ -304,7 +415,7 @@ class _Piece:
     target_p2: float = math.nan
     heading_target: float = math.nan
     side: float = 0.0
-    progress_stop: object = None
+    progress_stop: Callable[..., bool] | None = None
     settle: float = math.nan
     t_max: float = math.inf
 
@@ -343,6 +454,15 @@ class ShapeSegment:
 
     ``shape_input(t, c, c_dot) = c_ref'' + 2 w (c_ref' - c') + w^2 (c_ref - c)`` (L/T^2), ``w`` the
     tracking bandwidth (rad/T).
+
+    Parameters
+    ----------
+    piece : _Piece
+        The piece of the reference offset in force (a hold, a quintic move or a gait).
+    bandwidth : float
+        Tracking bandwidth ``w`` (rad/T; the law uses twice its gait frequency).
+    theta_d : float
+        Desired heading in force (rad).
     """
 
     shape_feedback = True
@@ -353,11 +473,36 @@ class ShapeSegment:
         self.theta_d = theta_d
 
     def reference_offset(self, t: float) -> tuple[float, float, float]:
-        """(c_ref, c_ref', c_ref'') at ``t`` (L, L/T, L/T^2)."""
+        """(c_ref, c_ref', c_ref'') at ``t`` (L, L/T, L/T^2).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        tuple of float
+        """
         return self.piece.value(t)
 
     def shape_input(self, t: float, c: float, c_dot: float) -> float:
-        """The mass's acceleration c'' (L/T^2) at ``t`` for offset ``c`` (L) and rate ``c_dot`` (L/T)."""
+        """The mass's acceleration c'' (L/T^2) at ``t`` for offset ``c`` (L) and rate ``c_dot`` (L/T).
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+        c : float
+            The mass's offset (L).
+        c_dot : float
+            Its rate (L/T).
+
+        Returns
+        -------
+        float
+            ``c''`` (L/T^2).
+        """
         r, rd, rdd = self.piece.value(t)
         w = self.bandwidth
         return rdd + 2.0 * w * (rd - c_dot) + w * w * (r - c)
@@ -370,9 +515,15 @@ class SteeringController:
     :mod:`headway.models.cart`) acts at ticks; ``gains(t)`` returns the :class:`ShapeSegment` in
     force. ``log`` holds, per tick, ``(t, phase code, theta_d, requested speed, waypoint index,
     settled heading)``.
+
+    Parameters
+    ----------
+    law : Steering
+        The law, bound to its cart (:meth:`Steering.bind`).
     """
 
     def __init__(self, law: Steering):
+        assert law.params is not None, "Steering.controller() refuses an unbound law"
         self.law = law
         self.p = law.params
         self.bands = law.bands()
@@ -408,7 +559,15 @@ class SteeringController:
 
     # -- the protocol ---------------------------------------------------------------------------
     def observe(self, t: float, state) -> None:
-        """Act at a tick (or at the first call): measure, advance the piece in force, plan."""
+        """Act at a tick (or at the first call): measure, advance the piece in force, plan.
+
+        Parameters
+        ----------
+        t : float
+            Time (T); a call between ticks does nothing (but the first).
+        state : sequence of float
+            The cart's state ``(x, y, theta, p1, p2, c, c_dot)`` (lab frame; :mod:`headway.models.cart`).
+        """
         if self.piece is not None and not self.law.is_tick(t):
             return
         m = self._measure(t, state)
@@ -422,11 +581,33 @@ class SteeringController:
         self.log.append((t, PHASES[self.piece.kind], self.theta_d, self.law.speed(t), self.index, m["theta_inf"]))
 
     def gains(self, t: float) -> ShapeSegment:
-        """The law frozen on the segment that starts at ``t``."""
-        return ShapeSegment(self.piece, 2.0 * self.law.frequency, self.theta_d)
+        """The law frozen on the segment that starts at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Start of the segment (T).
+
+        Returns
+        -------
+        ShapeSegment
+        """
+        return ShapeSegment(self._in_force(), 2.0 * self.law.frequency, self.theta_d)
 
     def held(self, t):
-        """Per sample time: phase code, desired heading, requested speed, waypoint index (from the tick log)."""
+        """Per sample time: phase code, desired heading, requested speed, waypoint index (from the tick log).
+
+        Parameters
+        ----------
+        t : array_like
+            Sample times (T); the log must hold at least one tick.
+
+        Returns
+        -------
+        phase, theta_d, speed, index : numpy.ndarray
+            Phase code (:data:`PHASES`), desired heading (rad), requested speed (L/T) and waypoint
+            index in force at each time.
+        """
         tt = np.array([e[0] for e in self.log])
         i = np.clip(np.searchsorted(tt, np.asarray(t) + 1e-9, side="right") - 1, 0, len(tt) - 1)
         cols = [np.array([e[k] for e in self.log]) for k in (1, 2, 3, 4)]
@@ -447,8 +628,13 @@ class SteeringController:
             self.theta_d = m["theta"]
 
     # -- the state machine ------------------------------------------------------------------------
+    def _in_force(self) -> _Piece:
+        """The reference piece in force (the first :meth:`observe` sets one)."""
+        assert self.piece is not None, "observe() sets the first piece"
+        return self.piece
+
     def _advance(self, t: float, m: dict) -> None:
-        pc = self.piece
+        pc = self._in_force()
         if pc.kind in ("thrust", "brake") and pc.t_stop == math.inf and self._gait_should_stop(pc, t, m):
             pc.t_stop = t
         if pc.kind == "coast":
@@ -465,7 +651,7 @@ class SteeringController:
         return t > pc.t0 and abs(m["spin_heading"]) <= pc.settle
 
     def _next(self, t: float, m: dict) -> None:
-        c_now = self.piece.value(t)[0]
+        c_now = self._in_force().value(t)[0]
         if not self.plan:
             self._decide(t, m)
         if self.plan:
@@ -555,7 +741,7 @@ class SteeringController:
         mass = p.m + p.M
         p_high = mass * law.speed(t)
         p2 = m["p2"]
-        c = self.piece.value(t)[0]
+        c = self._in_force().value(t)[0]
         tol = law.heading_tolerance
         slow = p2 < 0.5 * law.low_speed * p_high
         e = _wrap(self.theta_d - (m["theta"] if slow else m["theta_inf"]))

@@ -14,6 +14,7 @@ environment classes are imported on first use, so registering costs only the imp
 from __future__ import annotations
 
 from importlib import import_module
+from typing import Any
 
 try:
     import gymnasium
@@ -23,7 +24,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
 __all__ = ["CartHeadingEnv", "CartHeadingVectorEnv", "FoilSwimEnv", "CartTask", "FoilTask", "ENV_IDS"]
 
 #: The registered ids, each with its entry point (and the cart's vector entry point).
-ENV_IDS = {
+ENV_IDS: dict[str, dict[str, Any]] = {
     "headway/CartHeading-v0": dict(entry_point="headway.envs.cart:CartHeadingEnv",
                                    vector_entry_point="headway.envs.cart_vector:CartHeadingVectorEnv"),
     "headway/FoilSwim-v0": dict(entry_point="headway.envs.foil:FoilSwimEnv"),

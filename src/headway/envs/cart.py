@@ -63,7 +63,18 @@ RESET_OPTIONS = ("x", "y", "theta", "u", "omega", "c", "c_dot", "heading")
 
 
 def wrap_angle(a):
-    """``a`` wrapped to ``[-pi, pi)`` (rad); scalars or arrays."""
+    """``a`` wrapped to ``[-pi, pi)`` (rad); scalars or arrays.
+
+    Parameters
+    ----------
+    a : float or array_like
+        Angles (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        Same shape (0-d for a scalar).
+    """
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
 
 
@@ -124,7 +135,19 @@ class CartTask:
 
     @classmethod
     def build(cls, task: "CartTask | None" = None, **overrides) -> "CartTask":
-        """``task`` (default :class:`CartTask`) with fields replaced by keyword; an unknown one is a ``TypeError``."""
+        """``task`` (default :class:`CartTask`) with fields replaced by keyword; an unknown one is a ``TypeError``.
+
+        Parameters
+        ----------
+        task : CartTask, optional
+            The task to start from.
+        **overrides
+            Fields of :class:`CartTask` by name.
+
+        Returns
+        -------
+        CartTask
+        """
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - names)
         if unknown:
@@ -133,7 +156,20 @@ class CartTask:
 
 
 def cart_spaces(task: CartTask) -> tuple[spaces.Box, spaces.Box]:
-    """``(action_space, observation_space)`` of one cart (float32 Boxes; module docstring)."""
+    """``(action_space, observation_space)`` of one cart (float32 Boxes; module docstring).
+
+    Parameters
+    ----------
+    task : CartTask
+        Its ``accel_max`` bounds the action.
+
+    Returns
+    -------
+    action_space : gymnasium.spaces.Box
+        ``[c'']`` (L/T^2), shape (1,).
+    observation_space : gymnasium.spaces.Box
+        ``[e, u, omega, c, c']``, shape (5,).
+    """
     action = spaces.Box(-task.accel_max, task.accel_max, shape=(1,), dtype=np.float32)
     inf = np.inf
     low = np.array([-math.pi, -inf, -inf, -inf, -inf], dtype=np.float32)
@@ -174,10 +210,21 @@ class CartFleet:
         self.theta_d = np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=np.int64)
         self.last_accel = np.zeros(self.n)
-        self._velocities = None  # (omega, u) of the states now, computed once per change
+        # (omega, u) of the states now, computed once per change
+        self._velocities: tuple[np.ndarray, np.ndarray] | None = None
 
     def reset_one(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
-        """Start cart ``i`` afresh: the two draws of the module docstring from ``rng``, then ``options``."""
+        """Start cart ``i`` afresh: the two draws of the module docstring from ``rng``, then ``options``.
+
+        Parameters
+        ----------
+        i : int
+            The cart.
+        rng : numpy.random.Generator
+            Source of the two draws (requested direction, heading perturbation).
+        options : dict, optional
+            :data:`RESET_OPTIONS` replacing the drawn or default values (``ValueError`` for others).
+        """
         task = self.task
         theta_d = float(rng.uniform(-math.pi, math.pi))
         delta = float(rng.uniform(-task.heading_perturbation, task.heading_perturbation))
@@ -220,8 +267,19 @@ class CartFleet:
     def advance(self, accel: np.ndarray, active: np.ndarray | None = None):
         """One control interval with ``c'' = accel`` (clipped to the action bound) for the ``active`` carts.
 
-        Returns ``(reward, terminated, truncated)`` arrays of shape (n,) (zeros and False for the
-        carts not active).
+        Parameters
+        ----------
+        accel : array_like, shape (n,)
+            ``c''`` per cart (L/T^2).
+        active : array_like of bool, shape (n,), optional
+            The carts advanced (default: all).
+
+        Returns
+        -------
+        reward : numpy.ndarray, shape (n,)
+            The step's reward (module docstring); 0 for a cart not active or not finite.
+        terminated, truncated : numpy.ndarray of bool, shape (n,)
+            False for the carts not active.
         """
         task, s = self.task, self.states
         act = np.ones(self.n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
@@ -246,8 +304,19 @@ class CartFleet:
         return reward, terminated, truncated
 
     def info(self, i: int) -> dict:
-        """What one cart's ``info`` holds: time ``t`` (T), position ``x``, ``y`` of its centre of mass
-        (L), ``theta`` and ``theta_desired`` (rad), ``speed`` (L/T) and the ``c_ddot`` last applied (L/T^2)."""
+        """What one cart's ``info`` holds.
+
+        Parameters
+        ----------
+        i : int
+            The cart.
+
+        Returns
+        -------
+        dict
+            Time ``t`` (T), position ``x``, ``y`` of its centre of mass (L), ``theta`` and
+            ``theta_desired`` (rad), ``speed`` (L/T) and the ``c_ddot`` last applied (L/T^2).
+        """
         s = self.states[i]
         return {"t": float(self.steps[i] * self.task.control_interval), "x": float(s[0]), "y": float(s[1]),
                 "theta": float(s[2]), "theta_desired": float(self.theta_d[i]), "speed": float(self.speeds()[i]),
@@ -284,14 +353,41 @@ class CartHeadingEnv(gym.Env):
         self.trail: list[tuple[float, float]] = []
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode (module docstring); returns ``(observation, info)``."""
+        """Start an episode (module docstring).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds the episode's draws.
+        options : dict, optional
+            :data:`RESET_OPTIONS` replacing the drawn or default values.
+
+        Returns
+        -------
+        observation : numpy.ndarray of float32, shape (5,)
+        info : dict
+            As :meth:`CartFleet.info`.
+        """
         super().reset(seed=seed)
         self.fleet.reset_one(0, self.np_random, options)
         self.trail = [tuple(self.fleet.states[0, :2])]
         return self.fleet.observations()[0], self.fleet.info(0)
 
     def step(self, action):
-        """Hold ``c'' = action`` over one control interval; returns ``(obs, reward, terminated, truncated, info)``."""
+        """Hold ``c'' = action`` over one control interval.
+
+        Parameters
+        ----------
+        action : array_like, shape (1,)
+            ``c''`` (L/T^2; clipped to ``accel_max``).
+
+        Returns
+        -------
+        observation : numpy.ndarray of float32, shape (5,)
+        reward : float
+        terminated, truncated : bool
+        info : dict
+        """
         a = np.asarray(action, dtype=np.float64).reshape(1)
         reward, terminated, truncated = self.fleet.advance(a)
         if self.render_mode is not None:

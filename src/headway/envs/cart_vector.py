@@ -97,20 +97,50 @@ class CartHeadingVectorEnv(VectorEnv):
         return infos
 
     def reset(self, *, seed=None, options: dict | None = None):
-        """Reset every cart; ``seed`` an int (sub-environment ``i`` gets ``seed + i``), a list, or None."""
+        """Reset every cart.
+
+        Parameters
+        ----------
+        seed : int, list of int, or None
+            An int seeds sub-environment ``i`` with ``seed + i``; a list, one seed per cart.
+        options : dict, optional
+            :data:`~headway.envs.cart.RESET_OPTIONS`, the same for every cart.
+
+        Returns
+        -------
+        observations : numpy.ndarray of float32, shape (num_envs, 5)
+        infos : dict of str -> numpy.ndarray
+            The single environment's info keys over carts, each with its ``_key`` mask.
+        """
         seeds = self._seeds(seed)
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
         for i, s in enumerate(seeds):
-            if s is not None or self._rngs[i] is None:
-                self._rngs[i], _ = seeding.np_random(s)
-            self.fleet.reset_one(i, self._rngs[i], options)
+            rng = self._rngs[i]
+            if s is not None or rng is None:
+                rng, _ = seeding.np_random(s)
+                self._rngs[i] = rng
+            self.fleet.reset_one(i, rng, options)
             self._trails[i] = [tuple(self.fleet.states[i, :2])]
         self._autoreset[:] = False
         return self.fleet.observations(), self._infos()
 
     def step(self, actions):
-        """One control interval for every cart (the finished ones are reset instead)."""
+        """One control interval for every cart (the finished ones are reset instead).
+
+        Parameters
+        ----------
+        actions : array_like, shape (num_envs,) or (num_envs, 1)
+            ``c''`` per cart (L/T^2; clipped to ``accel_max``).
+
+        Returns
+        -------
+        observations : numpy.ndarray of float32, shape (num_envs, 5)
+        rewards : numpy.ndarray, shape (num_envs,)
+            0 for a cart reset on this step.
+        terminated, truncated : numpy.ndarray of bool, shape (num_envs,)
+        infos : dict of str -> numpy.ndarray
+        """
         f = self.fleet
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs)
         again = self._autoreset.copy()

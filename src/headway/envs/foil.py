@@ -48,15 +48,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..control.laws import NoControl
+from ..control.laws import Gains, NoControl
 from ..models.foil.diagnostics import centroid
-from ..models.foil.dynamics import body_velocity_of, centroid_velocity, lab_vortex_positions, rest_state
+from ..models.foil.dynamics import FoilState, body_velocity_of, centroid_velocity, lab_vortex_positions, rest_state
 from ..models.foil.parameters import FoilParameters
 from ..models.foil.shedding import merge_absorbed, remove_absorbed, shed
 from ..simulation.foil import Shedding, steps
@@ -73,13 +73,32 @@ RESET_OPTIONS = ("theta", "camber", "u", "v", "omega", "heading")
 class HeldRate(NamedTuple):
     """A camber rate held over one release interval, in the shape of the frozen feedback gains
     (:class:`~headway.control.laws.Gains`) that :class:`~headway.simulation.foil_step.FoilStepper`
-    reads: ``input`` returns ``rate`` (L/T) whatever the heading; no derivative action."""
+    reads: ``input`` returns ``rate`` (L/T) whatever the heading; no derivative action.
+
+    Parameters
+    ----------
+    rate : float
+        The held camber rate ``s'`` (L/T).
+    kd : float
+        Derivative gain (0: the stepper does not solve for the rate).
+    """
 
     rate: float
     kd: float = 0.0
 
     def input(self, theta: float, theta_rate: float = 0.0, xi: float = 0.0, t: float = 0.0) -> float:
-        """The held camber rate (L/T)."""
+        """The held camber rate (L/T).
+
+        Parameters
+        ----------
+        theta, theta_rate, xi, t : float
+            Ignored (the signature of :meth:`~headway.control.laws.Gains.input`).
+
+        Returns
+        -------
+        float
+            ``rate``.
+        """
         return self.rate
 
 
@@ -127,28 +146,66 @@ class FoilSwimmer:
         self.rule = shedding.rule()
         self.stepper = FoilStepper(self.model, NoControl(), foil.camber_max)  # the held rate comes as the gains
         self._xi = np.zeros(0)
-        self.state = None
+        self.state: FoilState | None = None
         self.n = 0
 
     def start(self, theta: float = 0.0, camber: float = 0.0, u: float = 0.0, v: float = 0.0,
               omega: float = 0.0) -> None:
         """Start at ``t = 0`` at the origin, without vortices, with the body velocity ``(u, v, omega)``
-        (body axes, L/T and 1/T) just before, the shape at rest (:func:`~headway.models.foil.dynamics.rest_state`)."""
+        (body axes, L/T and 1/T) just before, the shape at rest (:func:`~headway.models.foil.dynamics.rest_state`).
+
+        Parameters
+        ----------
+        theta : float
+            Heading (rad, counter-clockwise).
+        camber : float
+            ``s`` (L), within ``camber_max``.
+        u, v : float
+            Velocity of ``Z = 0`` in body axes (L/T).
+        omega : float
+            Heading rate (1/T).
+        """
         if abs(camber) > self.foil.camber_max:
             raise ParameterError("camber", camber, f"must satisfy |camber| <= camber_max = {self.foil.camber_max:g}")
         self.state = rest_state(self.model, theta=theta, camber=camber, u=u, v=v, omega=omega)
         self.n = 0
 
+    def _now(self) -> FoilState:
+        """The state now (:meth:`start` sets the first)."""
+        assert self.state is not None, "start() first"
+        return self.state
+
+    @staticmethod
+    def _held(rate: float) -> Gains:
+        # the stepper reads of the gains only input() and kd (0: no solve for the rate), no budget
+        return cast(Gains, HeldRate(float(rate)))
+
     def rate_in_force(self, rate: float) -> float:
-        """The camber rate the foil takes for the held ``rate`` now (L/T): 0 at the bound if it points outward."""
-        st = self.state
-        return self.stepper.state_rate(st, HeldRate(float(rate)), st.t, self._xi)
+        """The camber rate the foil takes for the held ``rate`` now (L/T): 0 at the bound if it points outward.
+
+        Parameters
+        ----------
+        rate : float
+            The held rate (L/T).
+
+        Returns
+        -------
+        float
+        """
+        st = self._now()
+        return self.stepper.state_rate(st, self._held(rate), st.t, self._xi)
 
     def advance(self, rate: float) -> None:
-        """One release interval with ``s' = rate`` held: release, ``substeps`` RK4 steps, removals."""
-        g = HeldRate(float(rate))
+        """One release interval with ``s' = rate`` held: release, ``substeps`` RK4 steps, removals.
+
+        Parameters
+        ----------
+        rate : float
+            The held camber rate (L/T); limited at ``camber_max``.
+        """
+        g = self._held(rate)
         sh, dt = self.shedding, self.dt
-        st = self.state
+        st = self._now()
         if sh.enabled:
             st, _ = shed(self.model, st, self.stepper.state_rate(st, g, st.t, self._xi), self.rule, self.interval)
         for _ in range(self.substeps):
@@ -160,23 +217,49 @@ class FoilSwimmer:
             else:
                 st, _ = remove_absorbed(st, sh.removal_tol)
             if self.q_amal and (self.n + 1) % self.q_amal == 0:
+                assert sh.amalgamation is not None  # q_amal > 0 only with one
                 st, _ = sh.amalgamation(self.model, st)
             self.n += 1
         self.state = st
 
     def velocities(self, rate: float) -> tuple[complex, float]:
-        """``(u + i v, omega)``: body-axes velocity of ``Z = 0`` (L/T) and heading rate (1/T) under ``rate``."""
-        st = self.state
+        """``(u + i v, omega)``: body-axes velocity of ``Z = 0`` (L/T) and heading rate (1/T) under ``rate``.
+
+        Parameters
+        ----------
+        rate : float
+            Camber rate (L/T).
+
+        Returns
+        -------
+        U : complex
+        omega : float
+        """
+        st = self._now()
         return body_velocity_of(self.model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse,
                                 st.angular_impulse, rate)
 
     def centroid(self) -> complex:
         """Lab position of the centroid (complex, L)."""
-        return complex(centroid(self.model, self.state))
+        return complex(centroid(self.model, self._now()))
 
     def centroid_speed(self, U: complex, omega: float, rate: float) -> float:
-        """Lab speed of the centroid for body velocity ``U``, ``omega`` and camber rate ``rate`` (L/T)."""
-        return abs(centroid_velocity(self.model, self.state.camber, U, omega, rate))
+        """Lab speed of the centroid for body velocity ``U``, ``omega`` and camber rate ``rate`` (L/T).
+
+        Parameters
+        ----------
+        U : complex
+            Velocity of ``Z = 0``, body axes (L/T).
+        omega : float
+            Heading rate (1/T).
+        rate : float
+            Camber rate (L/T).
+
+        Returns
+        -------
+        float
+        """
+        return abs(centroid_velocity(self.model, self._now().camber, U, omega, rate))
 
 
 @dataclass(frozen=True)
@@ -235,7 +318,19 @@ class FoilTask:
 
     @classmethod
     def build(cls, task: "FoilTask | None" = None, **overrides) -> "FoilTask":
-        """``task`` (default :class:`FoilTask`) with fields replaced by keyword; an unknown one is a ``TypeError``."""
+        """``task`` (default :class:`FoilTask`) with fields replaced by keyword; an unknown one is a ``TypeError``.
+
+        Parameters
+        ----------
+        task : FoilTask, optional
+            The task to start from.
+        **overrides
+            Fields of :class:`FoilTask` by name.
+
+        Returns
+        -------
+        FoilTask
+        """
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - names)
         if unknown:
@@ -297,7 +392,20 @@ class FoilSwimEnv(gym.Env):
         return obs, info
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode (module docstring); returns ``(observation, info)``."""
+        """Start an episode (module docstring).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds the episode's draws.
+        options : dict, optional
+            :data:`RESET_OPTIONS` replacing the drawn or default values.
+
+        Returns
+        -------
+        observation : numpy.ndarray of float32, shape (6,)
+        info : dict
+        """
         super().reset(seed=seed)
         theta_d = float(self.np_random.uniform(-math.pi, math.pi))
         delta = float(self.np_random.uniform(-self.task.heading_perturbation, self.task.heading_perturbation))
@@ -315,7 +423,21 @@ class FoilSwimEnv(gym.Env):
         return obs, info
 
     def step(self, action):
-        """Hold ``s' = action`` over one release interval; returns ``(obs, reward, terminated, truncated, info)``."""
+        """Hold ``s' = action`` over one release interval.
+
+        Parameters
+        ----------
+        action : array_like, shape (1,)
+            ``s'`` (L/T; clipped to ``rate_max``).
+
+        Returns
+        -------
+        observation : numpy.ndarray of float32, shape (6,)
+        reward : float
+        terminated, truncated : bool
+        info : dict
+            With ``error`` when the step failed (the state before it kept, reward 0, terminated).
+        """
         task, sw = self.task, self.swimmer
         a = float(np.clip(np.asarray(action, dtype=np.float64).reshape(-1)[0], -task.rate_max, task.rate_max))
         z0 = sw.centroid()

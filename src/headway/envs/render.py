@@ -54,8 +54,28 @@ def draw_cart_frame(params, x: float, y: float, theta: float, c: float, theta_d:
                     speed: float) -> np.ndarray:
     """One frame of the cart: body, wheel and mass at ``(x, y, theta)`` with offset ``c`` (L, rad).
 
-    ``trail``: past positions of the centre of mass (L); ``theta_d``: requested direction (rad).
-    Returns an ``(H, W, 3)`` uint8 array (:data:`FRAME_SIZE`).
+    Parameters
+    ----------
+    params : CartParameters
+    x, y : float
+        Lab position of the cart's centre of mass (L).
+    theta : float
+        Heading (rad, counter-clockwise from the lab x axis).
+    c : float
+        The mass's offset (L).
+    theta_d : float
+        Requested direction (rad).
+    trail : sequence of (float, float)
+        Past positions of the centre of mass (L).
+    t : float
+        Time shown (T).
+    speed : float
+        Speed shown (L/T).
+
+    Returns
+    -------
+    numpy.ndarray of uint8, shape (H, W, 3)
+        :data:`FRAME_SIZE`.
     """
     from ..plotting.figures import draw_cart
 
@@ -72,10 +92,34 @@ def draw_foil_frame(foil, camber: float, origin: complex, theta: float, centroid
                     wake: np.ndarray, gamma: np.ndarray, trail, *, t: float, speed: float) -> np.ndarray:
     """One frame of the foil at heading ``theta`` (rad) with its wake.
 
-    ``foil``: :class:`~headway.models.foil.parameters.FoilParameters`; ``origin``: lab position of the
-    body origin ``Z = 0`` and ``centroid`` that of the centroid (complex, L); ``wake``: lab positions
-    of the vortices (complex, L) and ``gamma`` their circulations (L^2/T); ``trail``: past centroid
-    positions. Returns an ``(H, W, 3)`` uint8 array (:data:`FRAME_SIZE`).
+    Parameters
+    ----------
+    foil : FoilParameters
+    camber : float
+        ``s`` (L).
+    origin : complex
+        Lab position of the body origin ``Z = 0`` (L).
+    theta : float
+        Heading (rad, counter-clockwise).
+    centroid : complex
+        Lab position of the centroid (L); the frame is centred on it.
+    theta_d : float
+        Requested direction (rad).
+    wake : numpy.ndarray of complex
+        Lab positions of the vortices (L).
+    gamma : numpy.ndarray
+        Their circulations (L^2/T).
+    trail : sequence of (float, float)
+        Past centroid positions (L).
+    t : float
+        Time shown (T).
+    speed : float
+        Speed shown (L/T).
+
+    Returns
+    -------
+    numpy.ndarray of uint8, shape (H, W, 3)
+        :data:`FRAME_SIZE`.
     """
     from ..plotting.foil import draw_foil, draw_wake
 

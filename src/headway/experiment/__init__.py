@@ -13,9 +13,9 @@
 """
 from .fitting import Estimate, FitResult, fit
 from .motive import read_motive, write_motive
+from .read import read_track
 from .smoothing import Kinematics, estimate_kinematics, noise_level
 from .synthetic import synthetic_track
-from .read import read_track
 from .track import Track, TrackError, read_plain, write_plain
 
 __all__ = ["Track", "TrackError", "read_track", "read_plain", "write_plain", "read_motive", "write_motive",

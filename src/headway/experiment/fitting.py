@@ -32,7 +32,7 @@ import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Sequence, TypeGuard
 
 import numpy as np
 
@@ -65,7 +65,7 @@ class FitError(ValueError):
 class Estimate:
     """One fitted value.
 
-    Attributes
+    Parameters
     ----------
     key : str
         Its dotted key (``"vehicle.J"``).
@@ -76,7 +76,8 @@ class Estimate:
     std_error : float
         Its standard error (same units; ``inf`` where the track does not determine it).
     low, high : float
-        The 95 % interval, ``value -+ t std_error``.
+        The interval at the fit's confidence level (:data:`LEVEL` by default), ``value -+ t
+        std_error`` with ``t`` Student's quantile.
     """
 
     key: str
@@ -87,7 +88,17 @@ class Estimate:
     high: float
 
     def contains(self, v: float) -> bool:
-        """Whether ``v`` lies in the interval."""
+        """Whether ``v`` lies in the interval.
+
+        Parameters
+        ----------
+        v : float
+            A value, in the scenario's units.
+
+        Returns
+        -------
+        bool
+        """
         return self.low <= v <= self.high
 
 
@@ -95,7 +106,7 @@ class Estimate:
 class FitResult:
     """What :func:`fit` found.
 
-    Attributes
+    Parameters
     ----------
     estimates : tuple of Estimate
         One per fitted key, in the order asked.
@@ -108,7 +119,8 @@ class FitResult:
     track : Track
         The track fitted.
     fitted, start : Replay
-        The runs at the estimate and at the start, on the track's times.
+        The runs at the estimate and at the start, on the track's times (``fitted``: None when the
+        run at the estimate is refused; ``converged`` is then False).
     sigma_position, sigma_heading : float
         The weights' noise levels (L, rad).
     s2 : float
@@ -123,6 +135,8 @@ class FitResult:
         Whether the optimiser met its tolerance (not its evaluation limit).
     message : str
         The optimiser's word on how it stopped.
+    level : float
+        Confidence level of the intervals.
     undetermined : tuple of str
         The directions of the fitted values along which the run does not change (the
         Jacobian's null space), described; the values they move have ``std_error = inf``.
@@ -134,7 +148,7 @@ class FitResult:
     scenario: Scenario
     toml: str
     track: Track
-    fitted: Replay
+    fitted: Replay | None
     start: Replay
     sigma_position: float
     sigma_heading: float
@@ -171,13 +185,23 @@ class FitResult:
         return "\n".join(lines)
 
     def plot(self, path=None):
-        """The comparison figure (:func:`headway.experiment.figure.plot_fit`); written to ``path`` if given."""
+        """The comparison figure (:func:`headway.experiment.figure.plot_fit`); written to ``path`` if given.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Where to write it (``.png``, ``.pdf`` or ``.svg``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from .figure import plot_fit
 
         return plot_fit(self, path)
 
 
-def _is_number(v) -> bool:
+def _is_number(v) -> TypeGuard[numbers.Real]:
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
@@ -214,8 +238,20 @@ def fit_keys(scenario: Scenario, params: Sequence[str], initial: bool | Sequence
 
     A key must name a number of the scenario's ``[vehicle]``, ``[initial]`` or ``[control]`` (one
     given in the file, or a default its parser fills in and accepts back: ``vehicle.J``).
-    ``initial=True`` adds the keys of :data:`INITIAL_KEYS` the scenario's initial state has; a
-    list names initial fields itself.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    params : sequence of str
+        Dotted keys of numbers to fit.
+    initial : bool or sequence of str
+        ``True`` adds the keys of :data:`INITIAL_KEYS` the scenario's initial state has; a list
+        names initial fields itself.
+
+    Returns
+    -------
+    dict of str -> float
+        Dotted key -> its value in the scenario (the fit's start).
     """
     check_pose(scenario)
     keys = [str(k).strip() for k in params]
@@ -381,12 +417,15 @@ def fit(track: Track, scenario: Scenario, params: Sequence[str], initial: bool |
     header = _header(track, estimates, level, s2, sol, undetermined)
     text = toml_text(with_values(scenario.raw, fitted), header)
     fitted_scenario = scenario_from_text(text, f"{scenario.source} (fitted to {track.source})")
-    ok = best is not None and best.covered.all()
+    ok, rms_position, rms_heading = False, math.inf, math.inf
+    if best is not None and best.covered.all():
+        ok = True
+        rms_position = float(np.sqrt(np.mean(np.concatenate([best.x - track.x, best.y - track.y]) ** 2)))
+        rms_heading = float(np.sqrt(np.mean(_wrap(best.theta - track.theta) ** 2)))
     return FitResult(
         estimates=estimates, covariance=cov, correlation=corr, scenario=fitted_scenario, toml=text, track=track,
         fitted=best, start=start_run, sigma_position=sp, sigma_heading=sh, s2=s2,
-        rms_position=float(np.sqrt(np.mean(np.concatenate([best.x - track.x, best.y - track.y]) ** 2))) if ok else math.inf,
-        rms_heading=float(np.sqrt(np.mean(_wrap(best.theta - track.theta) ** 2))) if ok else math.inf,
+        rms_position=rms_position, rms_heading=rms_heading,
         n_residuals=3 * n, dof=dof, n_evaluations=calls[0], converged=bool(sol.status > 0) and ok,
         message=str(sol.message), level=level, undetermined=undetermined)
 

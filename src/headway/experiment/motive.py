@@ -75,7 +75,16 @@ _MIN_HORIZONTAL = 0.5  # |projected forward axis| below this (tilted > 60 deg): 
 
 
 def is_motive(path) -> bool:
-    """Whether the file's first cell is ``Format Version`` (a Motive export); ``False`` if unreadable."""
+    """Whether the file's first cell is ``Format Version`` (a Motive export); ``False`` if unreadable.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    bool
+    """
     try:
         with open(path, encoding="utf-8-sig") as f:
             first = f.readline()
@@ -187,13 +196,14 @@ def read_motive(path, *, body: str | None = None, up: str = "y", forward: str = 
     elif body not in bodies:
         raise TrackError(path, f"holds no rigid body {body!r}; it holds {', '.join(map(repr, bodies))}",
                          labels["name"] + 1)
-    cols = {"rotation": {}, "position": {}}
+    cols: dict[str, dict[str, int]] = {"rotation": {}, "position": {}}
     for j in range(2, width):
         if _cell(type_row, j).lower() == "rigid body" and _cell(name_row, j) == body:
             what = _cell(what_row, j).lower()
             if what in cols:
                 cols[what].setdefault(_cell(axis_row, j).upper(), j)
     rotation_type = meta.get("Rotation Type", "Quaternion")
+    rot_axes: tuple[str, ...]
     if rotation_type.lower() == "quaternion":
         rot_axes = ("X", "Y", "Z", "W")
     elif rotation_type.upper() in EULER_ORDERS:
@@ -274,6 +284,10 @@ def write_motive(path, track: Track, *, body: str = "cart", up: str = "y", forwa
                  rotation: str = "Quaternion", height: float = 0.0, take_name: str = "synthetic") -> Path:
     """Write ``track`` in the layout of a Motive rigid-body CSV export (the inverse of :func:`read_motive`).
 
+    The frame rate of the header is that of the median sampling interval; the numbers are
+    written with 6 decimals, as Motive does; each rigid body column group ends with a
+    ``Mean Marker Error`` column (0). The frame numbers are ``track.frames`` or 0, 1, 2, ...
+
     Parameters
     ----------
     path : str or Path
@@ -296,9 +310,10 @@ def write_motive(path, track: Track, *, body: str = "cart", up: str = "y", forwa
     take_name : str
         The header's ``Take Name``.
 
-    The frame rate of the header is that of the median sampling interval; the numbers are
-    written with 6 decimals, as Motive does; each rigid body column group ends with a
-    ``Mean Marker Error`` column (0). The frame numbers are ``track.frames`` or 0, 1, 2, ...
+    Returns
+    -------
+    pathlib.Path
+        The file written.
     """
     from scipy.spatial.transform import Rotation
 
@@ -314,6 +329,7 @@ def write_motive(path, track: Track, *, body: str = "cart", up: str = "y", forwa
     # the body's rest orientation turns its forward axis onto e1 about up; theta turns it further
     rest = math.atan2(f @ e2, f @ e1)
     rot = Rotation.from_rotvec(np.outer(np.asarray(track.theta) - rest, n))
+    rot_axes: tuple[str, ...]
     if rotation.lower() == "quaternion":
         rot_axes, rot_values, rotation = ("X", "Y", "Z", "W"), rot.as_quat(), "Quaternion"
     elif rotation.upper() in EULER_ORDERS:

@@ -10,9 +10,18 @@ __all__ = ["read_track"]
 def read_track(path, **motive_options) -> Track:
     """Read a track file: a Motive export when its first cell is ``Format Version``, else a plain CSV.
 
-    ``motive_options`` (``body``, ``up``, ``forward``, ``length_unit``, ``time_unit``; ``None``
-    for the default) go to :func:`headway.experiment.motive.read_motive`; given for a plain file,
-    whose columns are already in the scenario's units, they are refused (:class:`TrackError`).
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    **motive_options
+        ``body``, ``up``, ``forward``, ``length_unit``, ``time_unit`` (``None`` for the default),
+        passed to :func:`headway.experiment.motive.read_motive`; given for a plain file, whose
+        columns are already in the scenario's units, they are refused (:class:`TrackError`).
+
+    Returns
+    -------
+    Track
     """
     if is_motive(path):
         return read_motive(path, **{k: v for k, v in motive_options.items() if v is not None})

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..io.scenario import Scenario, ScenarioError, parse_scenario, simulate
+from ..simulation.result import Result
 
 __all__ = ["Replay", "replay", "with_values", "check_pose", "POSE"]
 
@@ -27,7 +28,7 @@ POSE = ("x", "y", "theta")
 class Replay:
     """The simulated pose at a track's times.
 
-    Attributes
+    Parameters
     ----------
     result : Result
         The run, on its own output grid (scenario time, from 0).
@@ -39,7 +40,7 @@ class Replay:
         Where the run reached (a run that diverged stops early).
     """
 
-    result: object
+    result: Result
     t: np.ndarray
     x: np.ndarray
     y: np.ndarray
@@ -48,7 +49,12 @@ class Replay:
 
 
 def check_pose(scenario: Scenario) -> None:
-    """Refuse (:class:`ScenarioError`) a scenario whose initial state has no pose ``x, y, theta``."""
+    """Refuse (:class:`ScenarioError`) a scenario whose initial state has no pose ``x, y, theta``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    """
     names = {f.name for f in dataclasses.fields(scenario.initial)} if dataclasses.is_dataclass(scenario.initial) else set()
     missing = [n for n in POSE if n not in names]
     if missing:
@@ -59,7 +65,19 @@ def check_pose(scenario: Scenario) -> None:
 
 
 def with_values(raw: dict, values: dict) -> dict:
-    """A copy of the parsed TOML ``raw`` with ``values`` set by dotted key (``{"vehicle.J": 4.0}``)."""
+    """A copy of the parsed TOML ``raw`` with ``values`` set by dotted key (``{"vehicle.J": 4.0}``).
+
+    Parameters
+    ----------
+    raw : dict
+        A parsed scenario.
+    values : dict of str -> float
+        ``"section.key"`` -> value.
+
+    Returns
+    -------
+    dict
+    """
     out = copy.deepcopy(raw)
     for key, v in values.items():
         section, name = key.split(".", 1)
@@ -81,6 +99,10 @@ def replay(scenario: Scenario, times, *, values: dict | None = None) -> Replay:
         The track's times (T); the run starts at ``times[0]``.
     values : dict, optional
         Dotted keys replaced before the run (``{"vehicle.J": 4.2}``).
+
+    Returns
+    -------
+    Replay
 
     Raises
     ------
@@ -109,4 +131,5 @@ def replay(scenario: Scenario, times, *, values: dict | None = None) -> Replay:
         elif rt.size:
             out[covered] = np.interp(tau[covered], rt, np.asarray(res[name], dtype=float)[keep])
         pose.append(out)
-    return Replay(res, t, *pose, covered)
+    x, y, theta = pose
+    return Replay(res, t, x, y, theta, covered)

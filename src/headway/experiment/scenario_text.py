@@ -54,7 +54,19 @@ def _table(lines: list[str], path: list[str], table: dict):
 
 
 def toml_text(raw: dict, header: str = "") -> str:
-    """``raw`` (a parsed TOML table) as TOML text, after ``header`` written as ``#`` comment lines."""
+    """``raw`` (a parsed TOML table) as TOML text, after ``header`` written as ``#`` comment lines.
+
+    Parameters
+    ----------
+    raw : dict
+        A parsed TOML table (numbers, strings, booleans, lists and tables).
+    header : str
+        Comment text, one ``#`` line per line.
+
+    Returns
+    -------
+    str
+    """
     lines = [f"# {line}".rstrip() for line in header.splitlines()]
     if lines:
         lines.append("")

@@ -30,7 +30,7 @@ WINDOW, ORDER = 31, 3
 class Kinematics:
     """The smoothed pose of a track and its rates (scenario units, plane frame).
 
-    Attributes
+    Parameters
     ----------
     t : array
         The track's times (T).
@@ -104,7 +104,23 @@ def noise_level(t, v, window: int = WINDOW, order: int = ORDER) -> float:
 
     Uses the interior samples of each run (the ends are fitted by another filter):
     ``sqrt(mean((v - smooth(v))^2) / (1 - h0))``, ``h0`` the central coefficient of the
-    Savitzky-Golay filter. Returns 0 when no run is longer than the window. Same units as ``v``.
+    Savitzky-Golay filter.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (T); gaps split the samples into runs.
+    v : array_like
+        The samples.
+    window : int
+        Samples in the smoother's window (odd).
+    order : int
+        Degree of its polynomial.
+
+    Returns
+    -------
+    float
+        In the units of ``v``; 0 when no run is longer than the window.
     """
     from scipy.signal import savgol_coeffs
 

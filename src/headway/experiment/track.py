@@ -26,14 +26,16 @@ PLAIN_COLUMNS = ("t", "x", "y", "theta")
 class TrackError(ValueError):
     """A track file that cannot be read, with where and what was expected.
 
-    Attributes
+    The four arguments are kept as attributes of the same names (``path`` as a str).
+
+    Parameters
     ----------
-    path : str
+    path : str or os.PathLike
         The file.
-    line, column : int or None
-        1-based line and column of the offending cell (``None`` when the problem is not one cell).
     problem : str
         What was found and what was expected.
+    line, column : int or None
+        1-based line and column of the offending cell (``None`` when the problem is not one cell).
     """
 
     def __init__(self, path, problem: str, line: int | None = None, column: int | None = None):
@@ -115,7 +117,24 @@ class Track:
 
 
 def cell_number(path, cell: str, line: int, column: int, name: str) -> float:
-    """The number in a cell, or :class:`TrackError` naming its line, column and column name."""
+    """The number in a cell, or :class:`TrackError` naming its line, column and column name.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file, for the error.
+    cell : str
+        The cell's text.
+    line, column : int
+        Its 1-based line and column.
+    name : str
+        The column's name.
+
+    Returns
+    -------
+    float
+        A finite number.
+    """
     try:
         value = float(cell)
     except ValueError:
@@ -126,7 +145,16 @@ def cell_number(path, cell: str, line: int, column: int, name: str) -> float:
 
 
 def csv_rows(path) -> list[list[str]]:
-    """The file's rows (csv), or :class:`TrackError` when it cannot be read as text."""
+    """The file's rows (csv), or :class:`TrackError` when it cannot be read as text.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    list of list of str
+    """
     try:
         with open(path, newline="", encoding="utf-8-sig") as f:
             return list(csv.reader(f))
@@ -145,6 +173,15 @@ def read_plain(path) -> Track:
     counter-clockwise from the plane's x axis; it is unwrapped on reading). They may come in any
     order; other columns are ignored, as are empty lines and lines starting with ``#``.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    Track
+
     Raises
     ------
     TrackError
@@ -161,7 +198,7 @@ def read_plain(path) -> Track:
         raise TrackError(path, f"the header row must name the columns {', '.join(PLAIN_COLUMNS)}: "
                          f"{', '.join(missing)} missing (found {', '.join(map(repr, header))})", line)
     col = {c: names.index(c) for c in PLAIN_COLUMNS}
-    values = {c: [] for c in PLAIN_COLUMNS}
+    values: dict[str, list[float]] = {c: [] for c in PLAIN_COLUMNS}
     for line, row in body[1:]:
         for c, j in col.items():
             if j >= len(row) or not row[j].strip():
@@ -180,7 +217,19 @@ def read_plain(path) -> Track:
 
 
 def write_plain(path, track: Track) -> Path:
-    """Write ``track`` as a plain ``t,x,y,theta`` CSV (scenario units, 12 significant digits), atomically."""
+    """Write ``track`` as a plain ``t,x,y,theta`` CSV (scenario units, 12 significant digits), atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    track : Track
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
     from ..simulation.files import atomic_write
 
     def writer(tmp):

@@ -113,7 +113,16 @@ class MeanCamberLine:
     def offset(self, xi) -> np.ndarray:
         """``eta_c(xi)``: the camber line's offset normal to the chord at the stations ``xi`` (L).
 
-        ``xi`` (L) in ``[0, chord]``, array-like; ``eta_c(0) = eta_c(chord) = 0``.
+        Parameters
+        ----------
+        xi : float or array_like
+            Stations along the chord from the trailing edge (L), clipped to ``[0, chord]``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``eta_c`` (L, to the left of the chord line looking from trailing to leading edge);
+            ``eta_c(0) = eta_c(chord) = 0``.
         """
         xi = np.clip(np.asarray(xi, dtype=float), 0.0, self.chord)
         etas = []
@@ -131,7 +140,17 @@ class MeanCamberLine:
         return np.where((xi == 0.0) | (xi == self.chord), 0.0, eta)
 
     def point(self, xi) -> np.ndarray:
-        """Body-frame points (complex, L) of the camber line at the stations ``xi``."""
+        """Body-frame points (complex, L) of the camber line at the stations ``xi``.
+
+        Parameters
+        ----------
+        xi : float or array_like
+            Stations along the chord from the trailing edge (L).
+
+        Returns
+        -------
+        numpy.ndarray of complex
+        """
         xi = np.asarray(xi, dtype=float)
         return self.trailing_edge + self.direction * (xi + 1j * self.offset(xi))
 
@@ -207,8 +226,19 @@ def camber_to_joint_angles(s: float, family: Callable[[float], JoukowskiShape] =
 
     The chord-angle construction of the module docstring: joints on the mean camber line at a
     third and two thirds of the chord, angles counter-clockwise positive from trailing to leading
-    edge (negative for ``s > 0``; zero at ``s = 0``; odd in ``s``). ``family`` as in
-    :func:`three_segment_fit`.
+    edge (negative for ``s > 0``; zero at ``s = 0``; odd in ``s``).
+
+    Parameters
+    ----------
+    s : float
+        Camber (L).
+    family : callable
+        As in :func:`three_segment_fit`.
+
+    Returns
+    -------
+    beta_rear, beta_front : float
+        Joint angles (rad, counter-clockwise positive).
     """
     return _chain(MeanCamberLine(family(float(s))))[2]
 
@@ -222,7 +252,19 @@ def joint_angles_to_camber(beta_rear: float, beta_front: float,
     (which falls strictly with ``s``): exact (to round-off) for angles the forward map gave, and
     for any other pair the camber of equal total bend.
 
-    Raises ``ValueError`` when the bend lies outside what cambers in ``s_range`` give.
+    Parameters
+    ----------
+    beta_rear, beta_front : float
+        Joint angles (rad, counter-clockwise positive).
+    family : callable
+        As in :func:`three_segment_fit`.
+    s_range : (float, float)
+        Cambers searched (L); ``ValueError`` when the bend lies outside what they give.
+
+    Returns
+    -------
+    float
+        The camber ``s`` (L).
     """
     target = float(beta_rear) + float(beta_front)
 

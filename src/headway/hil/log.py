@@ -116,7 +116,17 @@ class LoopLog:
                 "p95": float(np.percentile(lat, 95))}
 
     def to_jsonl(self, path) -> Path:
-        """Write the log as JSON lines (format in the module docstring); returns the path."""
+        """Write the log as JSON lines (format in the module docstring).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         path = Path(path)
         lines = [{"type": "header", "rate_hz": self.rate_hz, "watchdog_s": self.watchdog_s,
                   "t_start": self.t_start, "law": self.law}]
@@ -134,6 +144,14 @@ class LoopLog:
         """Read a log written by :meth:`to_jsonl` (equal to the one written).
 
         Raises ``ValueError`` for a file without its header line or with an unknown line type.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        LoopLog
         """
         log = None
         with Path(path).open(encoding="utf-8") as f:

@@ -84,7 +84,12 @@ class ActuatorSink(Protocol):
     """
 
     def send(self, command: Command) -> None:
-        """Deliver one command."""
+        """Deliver one command.
+
+        Parameters
+        ----------
+        command : Command
+        """
 
     def close(self) -> None:
         """Release the sink's resources."""
@@ -98,7 +103,13 @@ class Clock(Protocol):
         """The current time (T)."""
 
     def sleep_until(self, t: float) -> None:
-        """Wait until ``now() >= t``."""
+        """Wait until ``now() >= t``.
+
+        Parameters
+        ----------
+        t : float
+            The time to wait for (T).
+        """
 
 
 class SimulatedClock:
@@ -118,7 +129,13 @@ class SimulatedClock:
         return self.t
 
     def sleep_until(self, t: float) -> None:
-        """Advance the time to ``t`` (never backwards)."""
+        """Advance the time to ``t`` (never backwards).
+
+        Parameters
+        ----------
+        t : float
+            The time (T).
+        """
         if t > self.t:
             self.t = float(t)
 
@@ -134,7 +151,13 @@ class WallClock:
         return time.monotonic() - self._start
 
     def sleep_until(self, t: float) -> None:
-        """Sleep until ``now() >= t`` (at once when it has passed)."""
+        """Sleep until ``now() >= t`` (at once when it has passed).
+
+        Parameters
+        ----------
+        t : float
+            Seconds since the clock was made.
+        """
         while True:
             wait = t - self.now()
             if wait <= 0:

@@ -27,7 +27,16 @@ _MAX_DATAGRAM = 4096
 
 
 def encode_command(command: Command) -> bytes:
-    """The JSON line of one command (UTF-8, ending in a newline)."""
+    """The JSON line of one command (UTF-8, ending in a newline).
+
+    Parameters
+    ----------
+    command : Command
+
+    Returns
+    -------
+    bytes
+    """
     return (json.dumps({"t": float(command.t), "command": float(command.command), "seq": int(command.seq),
                         "stop": bool(command.stop)}) + "\n").encode("utf-8")
 
@@ -36,6 +45,15 @@ def decode_command(data: bytes) -> Command:
     """The :class:`~headway.hil.protocol.Command` of one JSON line (``stop`` defaults to false).
 
     Raises ``ValueError`` for text that is not such a line.
+
+    Parameters
+    ----------
+    data : bytes
+        One line of :func:`encode_command`.
+
+    Returns
+    -------
+    Command
     """
     try:
         rec = json.loads(data.decode("utf-8"))
@@ -47,12 +65,17 @@ def decode_command(data: bytes) -> Command:
 class RecordingSink:
     """Keeps every command it is sent, in :attr:`commands` (the actuator of a replay or a test)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.commands: list[Command] = []
         self.closed = False
 
     def send(self, command: Command) -> None:
-        """Append the command."""
+        """Append the command.
+
+        Parameters
+        ----------
+        command : Command
+        """
         self.commands.append(command)
 
     def close(self) -> None:
@@ -73,7 +96,12 @@ class Tee:
         self.sinks = sinks
 
     def send(self, command: Command) -> None:
-        """Send to every sink."""
+        """Send to every sink.
+
+        Parameters
+        ----------
+        command : Command
+        """
         for s in self.sinks:
             s.send(command)
 
@@ -100,7 +128,12 @@ class UdpJsonSink:
         self.sent = 0
 
     def send(self, command: Command) -> None:
-        """Send one datagram (never blocks for long: UDP)."""
+        """Send one datagram (never blocks for long: UDP).
+
+        Parameters
+        ----------
+        command : Command
+        """
         self._sock.sendto(encode_command(command), self.address)
         self.sent += 1
 
@@ -167,7 +200,20 @@ class UdpJsonReceiver:
                 self._cond.notify_all()
 
     def wait_for(self, n: int, timeout: float = 2.0) -> list[Command]:
-        """Wait until ``n`` datagrams have come or ``timeout`` seconds have passed; the commands so far."""
+        """Wait until ``n`` datagrams have come or ``timeout`` seconds have passed.
+
+        Parameters
+        ----------
+        n : int
+            Datagrams to wait for.
+        timeout : float
+            Seconds (wall clock).
+
+        Returns
+        -------
+        list of Command
+            The commands decoded so far.
+        """
         deadline = time.monotonic() + timeout
         with self._cond:
             while len(self.lines) < n:

@@ -39,6 +39,11 @@ def write_pose_csv(path, poses) -> Path:
         The file.
     poses : iterable of Pose or of (t, x, y, theta)
         Times in T, positions in L (lab frame), headings in rad.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
     """
     path = Path(path)
     with path.open("w", newline="", encoding="utf-8") as f:
@@ -53,6 +58,14 @@ def read_pose_csv(path) -> list[Pose]:
     """The poses of a CSV file with columns ``t, x, y, theta`` (by name; others are ignored).
 
     Raises ``ValueError`` naming the missing columns.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    list of Pose
     """
     path = Path(path)
     with path.open(newline="", encoding="utf-8") as f:
@@ -95,13 +108,37 @@ class ReplaySource:
 
     @classmethod
     def from_csv(cls, path, *, clock=None) -> "ReplaySource":
-        """Replay a ``t,x,y,theta`` CSV file, each pose available at its own time ``t``."""
+        """Replay a ``t,x,y,theta`` CSV file, each pose available at its own time ``t``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file (:func:`read_pose_csv`).
+        clock : Clock, optional
+            As for :class:`ReplaySource`.
+
+        Returns
+        -------
+        ReplaySource
+        """
         return cls(read_pose_csv(path), clock=clock)
 
     @classmethod
     def from_log(cls, log, *, clock=None) -> "ReplaySource":
         """Replay the poses of a :class:`~headway.hil.log.LoopLog` (or its JSON-lines file) at the
-        times the recorded loop read them; the default clock starts at the log's ``t_start``."""
+        times the recorded loop read them.
+
+        Parameters
+        ----------
+        log : LoopLog or str or os.PathLike
+            The log, or its file.
+        clock : Clock, optional
+            Default: a :class:`~headway.hil.protocol.SimulatedClock` at the log's ``t_start``.
+
+        Returns
+        -------
+        ReplaySource
+        """
         if not isinstance(log, LoopLog):
             log = LoopLog.from_jsonl(log)
         src = cls([p for _, p in log.poses], [a for a, _ in log.poses],
@@ -259,7 +296,13 @@ class SimulatedCart:
 
     # ------------------------------------------------------------------ ActuatorSink
     def send(self, command: Command) -> None:
-        """Hold ``command.command`` as c'' from ``command.t`` on (the plant advances to it first)."""
+        """Hold ``command.command`` as c'' from ``command.t`` on (the plant advances to it first).
+
+        Parameters
+        ----------
+        command : Command
+            ``command`` in L/T^2.
+        """
         t = float(command.t)
         if self._sample_dt is not None:
             self._take_due_samples(t)

@@ -133,6 +133,21 @@ def cruise_state(cart: cart_model.CartParameters | None, u0: float, heading: flo
     Heading ``heading`` (rad), no heading rate, the mass centred and at rest: ``p1 = 0``,
     ``p2 = (m + M) u0``. Not an equilibrium of ``x, y`` (they advance at ``u0``), but of every
     other component, which is all the linearisation needs (``x, y`` enter no right-hand side).
+
+    Parameters
+    ----------
+    cart : CartParameters or None
+        The cart (None: the paper's).
+    u0 : float
+        Forward speed of the cart's centre of mass (L/T).
+    heading : float
+        Heading (rad, counter-clockwise from the lab x axis).
+    x, y : float
+        Lab position of the cart's centre of mass (L).
+
+    Returns
+    -------
+    numpy.ndarray, shape (7,)
     """
     p = cart_model.CartParameters() if cart is None else cart
     return cart_model.state_from_velocities(p, x, y, heading, u0, 0.0, 0.0, 0.0)
@@ -397,7 +412,17 @@ class FoilSampler:
         return len(_FOIL_SCALARS) + len(_VORTEX_FIELDS) * self.capacity
 
     def vector(self, st: FoilState) -> np.ndarray:
-        """The state vector of a :class:`FoilState` (ValueError beyond the capacity)."""
+        """The state vector of a :class:`FoilState` (ValueError beyond the capacity).
+
+        Parameters
+        ----------
+        st : FoilState
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_states,)
+            In the layout of :attr:`state_names`.
+        """
         n = st.n_vortices
         if n > self.capacity:
             raise ValueError(f"the wake holds {n} vortices, more than the capacity {self.capacity} of the "
@@ -410,7 +435,19 @@ class FoilSampler:
         return np.concatenate([np.array(head, dtype=float), slots.ravel()])
 
     def state(self, x, t: float = 0.0) -> FoilState:
-        """The :class:`FoilState` a state vector holds, at time ``t`` (T)."""
+        """The :class:`FoilState` a state vector holds, at time ``t`` (T).
+
+        Parameters
+        ----------
+        x : array_like, shape (n_states,)
+            A state vector of this system.
+        t : float
+            Its time (T).
+
+        Returns
+        -------
+        FoilState
+        """
         x = np.asarray(x, dtype=float)
         if x.shape != (self.n_states,):
             raise ValueError(f"a state vector of this system has {self.n_states} components, not {x.shape}")
@@ -426,7 +463,17 @@ class FoilSampler:
                          births=births if not np.isnan(births).any() else np.zeros(0))
 
     def initial_state(self, initial: FoilInitial | None = None) -> np.ndarray:
-        """The state vector of ``simulate_foil``'s start: the shape at rest just before ``t = 0``, no vortices."""
+        """The state vector of ``simulate_foil``'s start: the shape at rest just before ``t = 0``, no vortices.
+
+        Parameters
+        ----------
+        initial : FoilInitial, optional
+            Heading, camber and body velocity (default: at rest, heading 0, camber 0).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_states,)
+        """
         ini = FoilInitial() if initial is None else initial
         return self.vector(rest_state(self.model, theta=ini.theta, camber=ini.camber, u=ini.u, v=ini.v,
                                       omega=ini.omega))
@@ -440,7 +487,21 @@ class FoilSampler:
         return n0
 
     def advance(self, st: FoilState, camber_rate: float, n0: int) -> FoilState:
-        """The state one sample on from ``st`` at step ``n0`` (``t = n0 dt``), the rate held."""
+        """The state one sample on from ``st`` at step ``n0`` (``t = n0 dt``), the rate held.
+
+        Parameters
+        ----------
+        st : FoilState
+            The state at the sample's start.
+        camber_rate : float
+            The held ``ds/dt`` (L/T).
+        n0 : int
+            The sample's first time step.
+
+        Returns
+        -------
+        FoilState
+        """
         dt, sh, model = self.dt, self.shedding, self.model
         law = _CamberRamp(offset=st.camber, start=n0 * dt, camber_rate=float(camber_rate))
         stepper = FoilStepper(model, law, self.foil.camber_max, self.numerics.integrator)
@@ -460,16 +521,45 @@ class FoilSampler:
             else:
                 st, _ = remove_absorbed(st, sh.removal_tol)
             if self.q_amal and (n + 1) % self.q_amal == 0:
+                assert sh.amalgamation is not None  # q_amal > 0 only with one
                 st, _ = sh.amalgamation(model, st)
         return st
 
     def update(self, t, x, u, params=None) -> np.ndarray:
-        """``x[k+1]``: the state vector one shedding interval after ``(t, x)`` under the camber rate ``u[0]``."""
+        """``x[k+1]``: the state vector one shedding interval after ``(t, x)`` under the camber rate ``u[0]``.
+
+        Parameters
+        ----------
+        t : float
+            Time of the sample (T), a multiple of the interval.
+        x : array_like
+            State vector.
+        u : array_like
+            ``[camber_rate]`` (L/T).
+        params : dict, optional
+            python-control's parameters (unused).
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         n0 = self._first_step(float(t))
         return self.vector(self.advance(self.state(x, n0 * self.dt), float(np.ravel(u)[0]), n0))
 
     def output(self, t, x, u, params=None) -> np.ndarray:
-        """The outputs at ``(t, x)`` with camber rate ``u[0]`` (before the release at ``t``)."""
+        """The outputs at ``(t, x)`` with camber rate ``u[0]`` (before the release at ``t``).
+
+        Parameters
+        ----------
+        t, x, u, params
+            As for :meth:`update`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The values of :attr:`outputs` (centroid ``x, y`` lab frame, L; ``u, v`` body axes, L/T;
+            ``theta``, rad; ``omega``, 1/T; ``speed``, L/T; ``camber``, L).
+        """
         st = self.state(x, float(t))
         rate = float(np.ravel(u)[0])
         U, Om = body_velocity_of(self.model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse,
@@ -486,6 +576,15 @@ class FoilSampler:
         Input ``camber_rate`` (L/T), outputs :attr:`outputs`, states named after the layout
         (:class:`FoilSampler`). Simulate it with ``control.input_output_response`` on times
         ``k * interval`` from 0 (or from a multiple of the interval).
+
+        Parameters
+        ----------
+        name : str
+            The system's name.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
         """
         ct = _control()
         return ct.nlsys(self.update, self.output, states=self.state_names, inputs=["camber_rate"],

@@ -19,10 +19,12 @@ Errors raise :class:`~headway.io.common.ScenarioError` naming the dotted key.
 """
 from __future__ import annotations
 
+from typing import Any
+
 from ..models.cart import CartParameters
 from ..navigation.cart import MissionInfeasible, check_mission
 from ..simulation.cart import CartInitial, CartNumerics
-from .common import Scenario, ScenarioError, build, check_unused, control_law, LAW_KEYS, number, speed_request, table
+from .common import LAW_KEYS, Scenario, ScenarioError, build, check_unused, control_law, number, speed_request, table
 
 __all__ = ["parse_cart"]
 
@@ -32,7 +34,20 @@ SIMULATION_KEYS = {"t_final", "output_dt", "rtol", "atol", "c_limit"}
 
 
 def parse_cart(raw: dict, source: str = "") -> Scenario:
-    """Validate a cart scenario (the parsed TOML) into its parameter objects."""
+    """Validate a cart scenario (the parsed TOML) into its parameter objects.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed TOML (sections of the module docstring).
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+        Of kind ``"cart"``; ``ScenarioError`` naming the dotted key of a value not allowed.
+    """
     if "shedding" in raw:
         raise ScenarioError("shedding", raw["shedding"], "only for vehicle.kind = 'foil'")
     veh = table(raw, "vehicle", VEHICLE_KEYS)
@@ -54,7 +69,7 @@ def parse_cart(raw: dict, source: str = "") -> Scenario:
         raise ScenarioError("control.speed", con["speed"], "the gait's speed loop is the foil's: the cart's speed is "
                             "set by its gain (law = 'proportional' with control.speed)")
 
-    init = {}
+    init: dict[str, Any] = {}
     for name in ("x", "y", "theta", "u", "omega", "c_dot"):
         init[name] = number(f"initial.{name}", ini.get(name, 0.0))
     c = ini.get("c", 0.0)

@@ -17,8 +17,8 @@ from typing import Any
 
 from ..control.guidance import LineOfSight
 from ..control.laws import PID, Gait, NoControl, Prescribed, Proportional, Waypoints
-from ..control.steering import Steering
 from ..control.schedules import Schedule
+from ..control.steering import Steering
 from ..validation import ParameterError, check_number
 
 __all__ = ["ScenarioError", "Scenario", "number", "table", "schedule", "gain", "control_law", "speed_request",
@@ -36,7 +36,7 @@ VEHICLE_LAWS = ("steering",)
 class ScenarioError(ParameterError):
     """A scenario value that is not allowed.
 
-    Attributes
+    Parameters
     ----------
     key : str
         Dotted path of the offending key (``"vehicle.m"``).
@@ -52,13 +52,30 @@ class ScenarioError(ParameterError):
 class Scenario:
     """A validated scenario, ready to simulate: the vehicle's parameter objects.
 
-    ``kind`` names the registered vehicle (:mod:`headway.registry`); ``vehicle``, ``initial``,
-    ``control``, ``simulation`` (and ``shedding`` for the foil) are the objects its simulator takes;
-    ``raw`` is the parsed file (kept for provenance); ``speed`` a requested asymptotic speed
-    (``control.speed``: the gain is chosen by :mod:`headway.navigation.speed`); ``ensemble`` the
-    ``[ensemble]`` table (:class:`~headway.io.ensemble.EnsembleSpec`, run by
-    :func:`headway.analysis.ensemble.run_ensemble`), ``None`` for a single run; the other fields
-    then describe its member 0 (``raw`` without the table).
+    Parameters
+    ----------
+    kind : str
+        The registered vehicle (:mod:`headway.registry`).
+    vehicle, initial, control, simulation : object
+        The objects its simulator takes (for the cart: ``CartParameters``, ``CartInitial``, the law,
+        ``CartNumerics``).
+    shedding : object, optional
+        The foil's :class:`~headway.simulation.foil.Shedding`.
+    source : str
+        Where the scenario came from (a file's path).
+    raw : dict
+        The parsed file (kept for provenance; without an ``[ensemble]`` table).
+    speed : float or None
+        A requested asymptotic speed (``control.speed``, L/T: the gain is chosen by
+        :mod:`headway.navigation.speed`).
+    speed_schedule : Schedule or None
+        ``control.speed`` as a schedule (one value: changes mid-run are refused).
+    text : str
+        The file's TOML text (written into outputs).
+    ensemble : EnsembleSpec or None
+        The ``[ensemble]`` table (:class:`~headway.io.ensemble.EnsembleSpec`, run by
+        :func:`headway.analysis.ensemble.run_ensemble`), ``None`` for a single run; the other
+        fields then describe its member 0.
     """
 
     kind: str
@@ -79,7 +96,23 @@ class Scenario:
 
 def number(key: str, v: Any, *, minimum: float | None = None, strict: bool = False,
            maximum: float | None = None) -> float:
-    """A finite number from a scenario file, or :class:`ScenarioError` naming ``key``."""
+    """A finite number from a scenario file, or :class:`ScenarioError` naming ``key``.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key (``"vehicle.m"``).
+    v : object
+        The value found.
+    minimum, maximum : float, optional
+        Bounds, as for :func:`~headway.validation.check_number`.
+    strict : bool
+        The lower bound is strict.
+
+    Returns
+    -------
+    float
+    """
     try:
         return check_number(key, v, minimum=minimum, strict=strict, maximum=maximum)
     except ParameterError as exc:
@@ -87,7 +120,24 @@ def number(key: str, v: Any, *, minimum: float | None = None, strict: bool = Fal
 
 
 def table(raw: dict, name: str, allowed: set[str], required: bool = True) -> dict:
-    """The section ``[name]`` of a scenario, its keys checked against ``allowed``."""
+    """The section ``[name]`` of a scenario, its keys checked against ``allowed``.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed scenario.
+    name : str
+        The section.
+    allowed : set of str
+        Its keys allowed.
+    required : bool
+        A missing section is an error (else ``{}``).
+
+    Returns
+    -------
+    dict
+        The section's table.
+    """
     sec = raw.get(name)
     if sec is None:
         if required:
@@ -102,13 +152,30 @@ def table(raw: dict, name: str, allowed: set[str], required: bool = True) -> dic
 
 
 def schedule(key: str, v: Any, *, positive: bool = False) -> Schedule:
-    """A number (constant) or ``[[t0, v0], [t1, v1], ...]`` with strictly increasing times."""
+    """A number (constant) or ``[[t0, v0], [t1, v1], ...]`` with strictly increasing times.
+
+    In a file the first breakpoint must be at time 0.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key, for errors.
+    v : number or list of [time, value]
+        The value found.
+    positive : bool
+        Require values > 0.
+
+    Returns
+    -------
+    Schedule
+    """
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         val = number(key, v, minimum=0.0 if positive else None, strict=positive)
         return Schedule.constant(val)
     if not isinstance(v, list) or not v:
         raise ScenarioError(key, v, "must be a number or a non-empty list [[time, value], ...]")
-    times, values = [], []
+    times: list[float] = []
+    values: list[float] = []
     for i, pair in enumerate(v):
         if not isinstance(pair, list) or len(pair) != 2:
             raise ScenarioError(f"{key}[{i}]", pair, "must be a pair [time, value]")
@@ -124,7 +191,24 @@ def schedule(key: str, v: Any, *, positive: bool = False) -> Schedule:
 
 
 def gain(sec: dict, key: str, law: str):
-    """The gain schedule (or a placeholder when ``speed`` is requested) and ``kp_sign``."""
+    """The gain schedule (or a placeholder when ``speed`` is requested) and ``kp_sign``.
+
+    Parameters
+    ----------
+    sec : dict
+        The ``[control]`` table.
+    key : str
+        Its dotted path (``"control"``).
+    law : str
+        The law's name, for errors.
+
+    Returns
+    -------
+    kp : Schedule
+        The gain (constant 1 when ``speed`` is requested: the run replaces it).
+    sign : int
+        ``kp_sign``, +1 or -1.
+    """
     if "kp" in sec and "speed" in sec:
         raise ScenarioError(f"{key}.speed", sec["speed"], f"give either {key}.kp or {key}.speed, not both")
     if "speed" in sec:
@@ -176,7 +260,7 @@ def _steering(sec: dict, key: str):
     if "speed" not in sec:
         raise ScenarioError(f"{key}.speed", None, "required by law = 'steering': the cruising speed, a number or "
                             "[[time, speed], ...]")
-    values = {"speed": schedule(f"{key}.speed", sec["speed"], positive=True)}
+    values: dict[str, Any] = {"speed": schedule(f"{key}.speed", sec["speed"], positive=True)}
     if "waypoints" in sec:
         values["guidance"] = _line_of_sight(sec, key, "steering")
         stop = sec.get("stop_when_done", True)
@@ -206,7 +290,21 @@ def _steering(sec: dict, key: str):
 def control_law(sec: dict, *, key: str = "control", own_laws: tuple[str, ...] = ()):
     """The control-law object of a ``[control]`` section and the set of keys it used.
 
-    ``own_laws``: the laws of :data:`VEHICLE_LAWS` the caller's vehicle runs (refused otherwise).
+    Parameters
+    ----------
+    sec : dict
+        The ``[control]`` table.
+    key : str
+        Its dotted path.
+    own_laws : tuple of str
+        The laws of :data:`VEHICLE_LAWS` the caller's vehicle runs (refused otherwise).
+
+    Returns
+    -------
+    law : object
+        The law (:mod:`headway.control.laws`, :class:`~headway.control.steering.Steering`).
+    used : set of str
+        The keys of ``sec`` the law used (for :func:`check_unused`).
     """
     law = sec.get("law", "proportional")
     if law not in LAWS:
@@ -238,7 +336,7 @@ def control_law(sec: dict, *, key: str = "control", own_laws: tuple[str, ...] = 
         amplitude = schedule(f"{key}.amplitude", sec.get("amplitude", 0.0))
         frequency = number(f"{key}.frequency", sec.get("frequency", 1.0), minimum=0.0, strict=True)
         phase = number(f"{key}.phase", sec.get("phase", 0.0))
-        loop = {}
+        loop: dict[str, Any] = {}
         if "speed" in sec:  # the gait's speed loop: the wave's frequency adapted to the requested speed
             loop["speed"] = schedule(f"{key}.speed", sec["speed"], positive=True)
             for name in ("speed_gain", "tick", "window", "frequency_min", "frequency_max"):
@@ -276,7 +374,19 @@ def control_law(sec: dict, *, key: str = "control", own_laws: tuple[str, ...] = 
 
 
 def speed_request(con: dict):
-    """``control.speed`` as (its first value, its Schedule), or (None, None)."""
+    """``control.speed`` as (its first value, its Schedule), or (None, None).
+
+    Parameters
+    ----------
+    con : dict
+        The ``[control]`` table.
+
+    Returns
+    -------
+    speed : float or None
+        The first value (L/T).
+    schedule : Schedule or None
+    """
     if "speed" not in con:
         return None, None
     sched = schedule("control.speed", con["speed"], positive=True)
@@ -284,20 +394,59 @@ def speed_request(con: dict):
 
 
 def check_unused(sec: dict, used: set[str], law: str, key: str = "control"):
-    """Refuse the keys of ``sec`` that the law ``law`` does not use."""
+    """Refuse the keys of ``sec`` that the law ``law`` does not use.
+
+    Parameters
+    ----------
+    sec : dict
+        The table.
+    used : set of str
+        The keys the law used.
+    law : str
+        The law's name, for the message.
+    key : str
+        The table's dotted path.
+    """
     for k in sec:
         if k not in used:
             raise ScenarioError(f"{key}.{k}", sec[k], f"not used by law = {law!r}")
 
 
 def with_constant_gain(scenario: Scenario, kp: float) -> Scenario:
-    """The scenario with its feedback law's gain set to the constant ``kp`` (a speed request's)."""
+    """The scenario with its feedback law's gain set to the constant ``kp`` (a speed request's).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario whose law has a ``kp``.
+    kp : float
+        The gain.
+
+    Returns
+    -------
+    Scenario
+    """
     return dataclasses.replace(scenario, control=dataclasses.replace(scenario.control, kp=Schedule.constant(kp)))
 
 
 def build(section: str, cls, **values):
     """``cls(**values)``, its :class:`~headway.validation.ParameterError` re-raised as a
-    :class:`ScenarioError` under ``section`` (``"vehicle"`` -> ``vehicle.m``)."""
+    :class:`ScenarioError` under ``section`` (``"vehicle"`` -> ``vehicle.m``).
+
+    Parameters
+    ----------
+    section : str
+        Dotted path the errors are put under (``""``: none).
+    cls : type
+        The parameter class.
+    **values
+        Its keyword arguments.
+
+    Returns
+    -------
+    object
+        ``cls(**values)``.
+    """
     try:
         return cls(**values)
     except ParameterError as exc:

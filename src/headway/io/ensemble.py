@@ -39,7 +39,7 @@ STATISTICS = ("mean", "final")
 class EnsembleSpec:
     """A validated ``[ensemble]`` table.
 
-    Attributes
+    Parameters
     ----------
     size : int
         Number of members N (>= 2).
@@ -79,7 +79,17 @@ class EnsembleSpec:
         check_number("gap", self.gap, minimum=0.0, strict=True)
 
     def headings(self, theta0: float) -> np.ndarray:
-        """The members' initial headings ``theta0 + k * perturbation`` (rad), ``k = 0 .. size - 1``."""
+        """The members' initial headings ``theta0 + k * perturbation`` (rad), ``k = 0 .. size - 1``.
+
+        Parameters
+        ----------
+        theta0 : float
+            Member 0's initial heading (rad).
+
+        Returns
+        -------
+        numpy.ndarray, shape (size,)
+        """
         return float(theta0) + np.arange(self.size) * self.perturbation
 
     def describe_statistic(self) -> str:

@@ -38,7 +38,17 @@ MOTION_KEYS = {"law", "frequency", "pivot"} | {f"{c}_{f}" for c in _COMPONENTS f
 
 
 def is_prescribed_motion(raw: dict) -> bool:
-    """Whether a parsed foil scenario asks for prescribed motion (``control.law``)."""
+    """Whether a parsed foil scenario asks for prescribed motion (``control.law``).
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed TOML.
+
+    Returns
+    -------
+    bool
+    """
     con = raw.get("control") if isinstance(raw, dict) else None
     return isinstance(con, dict) and con.get("law") == LAW_NAME
 
@@ -46,8 +56,18 @@ def is_prescribed_motion(raw: dict) -> bool:
 def parse_prescribed_motion(raw: dict, source: str = "") -> Scenario:
     """Validate a foil scenario with ``control.law = "prescribed_motion"``.
 
-    Returns a :class:`~headway.io.common.Scenario` of kind ``"foil"`` whose ``control`` is the
-    :class:`~headway.simulation.prescribed_motion.FoilMotion`.
+    Parameters
+    ----------
+    raw : dict
+        The parsed TOML.
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+        Of kind ``"foil"``, whose ``control`` is the
+        :class:`~headway.simulation.prescribed_motion.FoilMotion`.
     """
     con = table(raw, "control", MOTION_KEYS)
     if "initial" in raw:
@@ -95,12 +115,38 @@ def parse_prescribed_motion(raw: dict, source: str = "") -> Scenario:
 
 def parse_foil_or_motion(raw: dict, source: str = "") -> Scenario:
     """A foil scenario: in prescribed motion (:func:`parse_prescribed_motion`) or free
-    (:func:`~headway.io.foil_scenario.parse_foil`), by ``control.law``."""
+    (:func:`~headway.io.foil_scenario.parse_foil`), by ``control.law``.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed TOML.
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+    """
     return parse_prescribed_motion(raw, source) if is_prescribed_motion(raw) else parse_foil(raw, source)
 
 
 def run_prescribed_motion(scenario: Scenario, progress=None):
-    """Simulate a validated prescribed-motion scenario (:func:`parse_prescribed_motion`)."""
+    """Simulate a validated prescribed-motion scenario (:func:`parse_prescribed_motion`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        From :func:`parse_prescribed_motion`; ``simulation.integrate_loads`` of its raw table is
+        passed on.
+    progress : callable, optional
+        ``progress(t, t_final)``.
+
+    Returns
+    -------
+    Result
+        Of :func:`~headway.simulation.prescribed_motion.simulate_prescribed_motion`.
+    """
     sim = scenario.raw.get("simulation", {}) if isinstance(scenario.raw, dict) else {}
     return simulate_prescribed_motion(scenario.vehicle, scenario.control, scenario.shedding, scenario.simulation,
                                       integrate_loads=bool(sim.get("integrate_loads", False)), progress=progress)

@@ -47,7 +47,20 @@ def _multiple(key: str, value: float, dt: float):
 
 
 def parse_foil(raw: dict, source: str = "") -> Scenario:
-    """Validate a foil scenario (the parsed TOML) into its parameter objects."""
+    """Validate a foil scenario (the parsed TOML) into its parameter objects.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed TOML (sections of the module docstring).
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+        Of kind ``"foil"``; ``ScenarioError`` naming the dotted key of a value not allowed.
+    """
     F, N, S = FoilParameters(), FoilNumerics(), Shedding()
     veh = table(raw, "vehicle", VEHICLE_KEYS)
     ini = table(raw, "initial", INITIAL_KEYS, required=False)

@@ -14,10 +14,10 @@ import dataclasses
 import tomllib
 from pathlib import Path
 
+from ..navigation.speed import SpeedRequestError, simulate_at_speed
 from ..registry import get as get_vehicle
 from ..registry import kinds as vehicle_kinds
 from ..scenarios import path as bundled_path
-from ..navigation.speed import SpeedRequestError, simulate_at_speed
 from .common import Scenario, ScenarioError
 from .ensemble import parse_ensemble
 
@@ -30,7 +30,20 @@ SECTIONS = ("vehicle", "initial", "control", "simulation", "shedding", "ensemble
 
 
 def parse_scenario(raw: dict, source: str = "") -> Scenario:
-    """Validate a scenario given as a dict (the parsed TOML)."""
+    """Validate a scenario given as a dict (the parsed TOML).
+
+    Parameters
+    ----------
+    raw : dict
+        The sections (:data:`SECTIONS`) as tables; ``vehicle.kind`` names a registered vehicle.
+    source : str
+        Where it came from, for messages and ``Scenario.source``.
+
+    Returns
+    -------
+    Scenario
+        ``ScenarioError`` naming the dotted key of the first value not allowed.
+    """
     if not isinstance(raw, dict):
         raise ScenarioError("<scenario>", raw, "must be a table of sections")
     for k in raw:
@@ -40,10 +53,10 @@ def parse_scenario(raw: dict, source: str = "") -> Scenario:
     kinds = " or ".join(map(repr, vehicle_kinds()))
     if not isinstance(veh, dict):
         raise ScenarioError("vehicle", veh, f"missing section [vehicle] with kind = {kinds}")
-    try:
-        vehicle = get_vehicle(veh.get("kind"))
-    except KeyError:
-        raise ScenarioError("vehicle.kind", veh.get("kind"), f"must be {kinds}") from None
+    kind = veh.get("kind")
+    if not isinstance(kind, str) or kind not in vehicle_kinds():
+        raise ScenarioError("vehicle.kind", kind, f"must be {kinds}")
+    vehicle = get_vehicle(kind)
     if "ensemble" not in raw:
         return vehicle.parse(raw, source)
     # an ensemble: the rest of the table is its member 0, which the [ensemble] table perturbs
@@ -52,7 +65,28 @@ def parse_scenario(raw: dict, source: str = "") -> Scenario:
 
 
 def load_scenario(path) -> Scenario:
-    """Read and validate a scenario TOML file (``"headway:NAME"``: a bundled scenario)."""
+    """Read and validate a scenario TOML file (``"headway:NAME"``: a bundled scenario).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file, or ``"headway:NAME"`` for a bundled scenario (:func:`headway.scenarios.names`).
+
+    Returns
+    -------
+    Scenario
+        With the file's text (``text``) and path (``source``); ``ScenarioError`` for a file that
+        cannot be read, is not TOML or holds a value not allowed.
+
+    Examples
+    --------
+    >>> from headway import load_scenario
+    >>> scenario = load_scenario("headway:cart-fig4")       # the paper's Fig. 4
+    >>> scenario.kind, scenario.control.kp(0.0), scenario.control.heading(0.0)
+    ('cart', 0.25, 1.4)
+    >>> scenario.initial.c, scenario.simulation.t_final
+    ('auto', 3000.0)
+    """
     if isinstance(path, str) and path.startswith("headway:"):
         try:
             path = bundled_path(path[len("headway:"):])
@@ -67,7 +101,20 @@ def load_scenario(path) -> Scenario:
 
 
 def scenario_from_text(text: str, source: str = "") -> Scenario:
-    """Validate a scenario given as TOML text (``source``: where it came from, for messages)."""
+    """Validate a scenario given as TOML text.
+
+    Parameters
+    ----------
+    text : str
+        The TOML.
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    Scenario
+        With ``text`` kept.
+    """
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -80,6 +127,17 @@ def scenario_of_dataset(ds, source: str = "") -> Scenario:
 
     Raises :class:`ScenarioError` when the file carries no scenario text (a run made from Python
     objects rather than a scenario, or a file of an older headway).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run's dataset (its attributes are read).
+    source : str
+        The file's name, for messages.
+
+    Returns
+    -------
+    Scenario
     """
     text = ds.attrs.get("scenario_toml")
     if not isinstance(text, str) or not text.strip():
@@ -94,7 +152,20 @@ def resume(scenario: Scenario, ds, progress=None):
 
     The vehicle's :attr:`~headway.registry.Vehicle.resume` does the work; a vehicle without it,
     a speed request, or a scenario that does not fit the file raise :class:`ScenarioError`.
-    Returns the whole run's :class:`~headway.simulation.result.Result`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario of the run, with the (later) end time to go on to.
+    ds : xarray.Dataset
+        The run's file, with its checkpoint.
+    progress : callable, optional
+        ``progress(t, t_final)``, called as the run advances.
+
+    Returns
+    -------
+    Result
+        The whole run, from its start.
     """
     vehicle = get_vehicle(scenario.kind)
     kind = ds.attrs.get("kind", ds.attrs.get("vehicle"))
@@ -121,6 +192,30 @@ def simulate(scenario: Scenario, progress=None):
     (:func:`~headway.navigation.speed.simulate_at_speed`); the gain used is in the output
     attributes. A scenario with an ``[ensemble]`` table runs as its member 0 here (the
     ensemble itself: :func:`headway.analysis.ensemble.run_ensemble`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario (:func:`load_scenario`, :func:`parse_scenario`).
+    progress : callable, optional
+        ``progress(t, t_final)``, called with the model time reached.
+
+    Returns
+    -------
+    Result
+        The vehicle's run, with ``attrs["scenario_source"]`` and (from a file or text)
+        ``attrs["scenario_toml"]``.
+
+    Examples
+    --------
+    >>> from headway import parse_scenario, simulate
+    >>> scenario = parse_scenario({"vehicle": {"kind": "cart"},
+    ...                            "initial": {"theta": 1.5707963267948966, "u": 0.1},
+    ...                            "control": {"law": "proportional", "kp": 0.25, "heading": 1.4},
+    ...                            "simulation": {"t_final": 5.0, "output_dt": 1.0}})
+    >>> result = simulate(scenario)
+    >>> result.kind, result.status, round(result.final("theta"), 2)
+    ('cart', 'completed', 1.52)
     """
     if scenario.speed is not None:
         try:

@@ -75,7 +75,25 @@ STATE_NAMES = ("x", "y", "theta", "p1", "p2", "c", "c_dot")
 
 @register_jitable
 def wheel_moments(a, b, M, J, m):
-    """(A, B): first moment (M L) and moment of inertia (M L^2) about the wheel contact, mass at c = 0."""
+    """(A, B): first moment (M L) and moment of inertia (M L^2) about the wheel contact, mass at c = 0.
+
+    Parameters
+    ----------
+    a, b : float or numpy.ndarray
+        Wheel-to-centre-of-mass distance and the mass's forward body coordinate (L), as in
+        :class:`CartParameters`.
+    M : float or numpy.ndarray
+        Mass of the cart (M).
+    J : float or numpy.ndarray
+        Its moment of inertia about its centre of mass (M L^2).
+    m : float or numpy.ndarray
+        Moving mass (M).
+
+    Returns
+    -------
+    A, B : float or numpy.ndarray
+        ``(a+b) m + a M`` (M L) and ``J + m (a+b)^2 + a^2 M`` (M L^2).
+    """
     apb = a + b
     return apb * m + a * M, J + m * (apb * apb) + (a * a) * M
 
@@ -96,8 +114,20 @@ def _reconstruct(a, cos_theta, sin_theta, u, theta_dot):
 def reduced_dynamics(a, b, M, J, m, p1, p2, c, c_dot):
     """(theta', u, p1', p2') from the parameters, the momenta and the mass's offset and rate.
 
-    theta' in 1/T, u (forward speed of the cart's centre of mass) in L/T, p1' in M L^2/T^2, p2' in
-    M L/T^2. Scalars or broadcastable arrays.
+    Parameters
+    ----------
+    a, b, M, J, m : float or numpy.ndarray
+        The cart's parameters (L, L, M, M L^2, M), as in :class:`CartParameters`.
+    p1, p2 : float or numpy.ndarray
+        Angular momentum about the wheel contact (M L^2/T) and forward linear momentum (M L/T).
+    c, c_dot : float or numpy.ndarray
+        The mass's lateral offset (L, positive to the left) and its rate (L/T).
+
+    Returns
+    -------
+    theta_dot, u, p1_dot, p2_dot : float or numpy.ndarray
+        Heading rate (1/T, counter-clockwise), forward speed of the cart's centre of mass (L/T),
+        and the momenta's rates (M L^2/T^2, M L/T^2); broadcast like the arguments.
     """
     A, B = wheel_moments(a, b, M, J, m)
     delta = B * (m + M) + m * M * c * c
@@ -115,9 +145,24 @@ def reduced_dynamics(a, b, M, J, m, p1, p2, c, c_dot):
 def reduced_rates(a, b, M, J, m, theta, p1, p2, c, c_dot):  # pragma: no cover - compiled
     """(x', y', theta', p1', p2'): the reduced equations' right-hand side (scalars, compiled).
 
-    Parameters ``a, b`` (L), ``M`` (M), ``J`` (M L^2), ``m`` (M) as in :class:`CartParameters`;
-    heading ``theta`` (rad), momenta ``p1`` (M L^2/T), ``p2`` (M L/T), offset ``c`` (L) and its
-    rate ``c_dot`` (L/T). Returns L/T, L/T, 1/T, M L^2/T^2, M L/T^2. ``c''`` does not enter.
+    ``c''`` does not enter.
+
+    Parameters
+    ----------
+    a, b, M, J, m : float
+        The cart's parameters (L, L, M, M L^2, M), as in :class:`CartParameters`.
+    theta : float
+        Heading (rad, counter-clockwise from the lab x axis).
+    p1, p2 : float
+        Angular momentum about the wheel contact (M L^2/T) and forward linear momentum (M L/T).
+    c, c_dot : float
+        The mass's lateral offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    x_dot, y_dot, theta_dot, p1_dot, p2_dot : float
+        Lab velocity of the cart's centre of mass (L/T), heading rate (1/T) and the momenta's
+        rates (M L^2/T^2, M L/T^2).
     """
     theta_dot, u, p1_dot, p2_dot = reduced_dynamics(a, b, M, J, m, p1, p2, c, c_dot)
     x_dot, y_dot = _reconstruct(a, math.cos(theta), math.sin(theta), u, theta_dot)
@@ -172,25 +217,83 @@ class CartParameters:
 
 
 def velocities(p: CartParameters, p1, p2, c, c_dot):
-    """Heading rate theta' (1/T) and forward speed u (L/T) from the nonholonomic momentum."""
+    """Heading rate theta' (1/T) and forward speed u (L/T) from the nonholonomic momentum.
+
+    Parameters
+    ----------
+    p : CartParameters
+    p1, p2 : float or numpy.ndarray
+        Angular momentum about the wheel contact (M L^2/T) and forward linear momentum (M L/T).
+    c, c_dot : float or numpy.ndarray
+        The mass's offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    theta_dot, u : float or numpy.ndarray
+        Heading rate (1/T) and forward speed of the cart's centre of mass (L/T).
+    """
     theta_dot, u, _, _ = reduced_dynamics(p.a, p.b, p.M, p.J, p.m, p1, p2, c, c_dot)
     return theta_dot, u
 
 
 def nonholonomic_momentum(p: CartParameters, u, theta_dot, c, c_dot):
-    """(p1, p2): angular momentum about the wheel contact and forward linear momentum."""
+    """(p1, p2): angular momentum about the wheel contact and forward linear momentum.
+
+    Parameters
+    ----------
+    p : CartParameters
+    u : float or numpy.ndarray
+        Forward speed of the cart's centre of mass (L/T).
+    theta_dot : float or numpy.ndarray
+        Heading rate (1/T).
+    c, c_dot : float or numpy.ndarray
+        The mass's offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    p1, p2 : float or numpy.ndarray
+        M L^2/T and M L/T.
+    """
     p1 = (p.B + p.m * c * c) * theta_dot - p.m * c * u + p.m * (p.a + p.b) * c_dot
     p2 = (p.m + p.M) * u - p.m * c * theta_dot
     return p1, p2
 
 
 def lateral_momentum(p: CartParameters, theta_dot, c_dot):
-    """Lateral linear momentum A theta' + m c' (M L/T); the wheel force is its rate."""
+    """Lateral linear momentum A theta' + m c' (M L/T); the wheel force is its rate.
+
+    Parameters
+    ----------
+    p : CartParameters
+    theta_dot : float or numpy.ndarray
+        Heading rate (1/T).
+    c_dot : float or numpy.ndarray
+        Rate of the mass's offset (L/T).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``P_lat`` (M L/T).
+    """
     return _lateral(p.A, p.m, theta_dot, c_dot)
 
 
 def momentum_rates(p: CartParameters, p1, p2, c, c_dot):
-    """(p1', p2') = (-u P_lat, theta' P_lat); independent of c''."""
+    """(p1', p2') = (-u P_lat, theta' P_lat); independent of c''.
+
+    Parameters
+    ----------
+    p : CartParameters
+    p1, p2 : float or numpy.ndarray
+        The momenta (M L^2/T, M L/T).
+    c, c_dot : float or numpy.ndarray
+        The mass's offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    p1_dot, p2_dot : float or numpy.ndarray
+        M L^2/T^2 and M L/T^2.
+    """
     _, _, p1_dot, p2_dot = reduced_dynamics(p.a, p.b, p.M, p.J, p.m, p1, p2, c, c_dot)
     return p1_dot, p2_dot
 
@@ -200,13 +303,46 @@ def state_derivative(p: CartParameters, state, c_ddot):
 
     One compiled call of :func:`reduced_rates` (the per-run integrator calls this for every
     right-hand side, so nothing else happens here).
+
+    Parameters
+    ----------
+    p : CartParameters
+    state : sequence of float
+        ``(x, y, theta, p1, p2, c, c_dot)`` (:data:`STATE_NAMES`; lab frame).
+    c_ddot : float
+        The mass's acceleration, the control input (L/T^2).
+
+    Returns
+    -------
+    tuple of float
+        ``(x', y', theta', p1', p2', c', c'')``.
     """
     x, y, th, p1, p2, c, cd = state
     return (*reduced_rates(p.a, p.b, p.M, p.J, p.m, th, p1, p2, c, cd), cd, c_ddot)
 
 
 def state_from_velocities(p: CartParameters, x, y, theta, u, omega, c, c_dot):
-    """The state vector for given position, forward speed ``u`` and heading rate ``omega``."""
+    """The state vector for given position, forward speed ``u`` and heading rate ``omega``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    x, y : float
+        Lab position of the cart's centre of mass (L).
+    theta : float
+        Heading (rad, counter-clockwise from the lab x axis).
+    u : float
+        Forward speed of the cart's centre of mass (L/T).
+    omega : float
+        Heading rate (1/T).
+    c, c_dot : float
+        The mass's offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(x, y, theta, p1, p2, c, c_dot)``, shape ``(7,)``.
+    """
     p1, p2 = nonholonomic_momentum(p, u, omega, c, c_dot)
     return np.array([x, y, theta, p1, p2, c, c_dot], dtype=float)
 
@@ -216,6 +352,21 @@ def energy(p: CartParameters, u, theta_dot, c, c_dot):
 
     Body-frame velocity of the cart's centre of mass: (u, a theta'); of the mass:
     (u - c theta', (a+b) theta' + c').
+
+    Parameters
+    ----------
+    p : CartParameters
+    u : float or numpy.ndarray
+        Forward speed of the cart's centre of mass (L/T).
+    theta_dot : float or numpy.ndarray
+        Heading rate (1/T).
+    c, c_dot : float or numpy.ndarray
+        The mass's offset (L) and its rate (L/T).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Kinetic energy (M L^2/T^2).
     """
     cart = 0.5 * p.M * (u * u + (p.a * theta_dot) ** 2) + 0.5 * p.J * theta_dot**2
     mass = 0.5 * p.m * ((u - c * theta_dot) ** 2 + ((p.a + p.b) * theta_dot + c_dot) ** 2)
@@ -223,7 +374,23 @@ def energy(p: CartParameters, u, theta_dot, c, c_dot):
 
 
 def centre_of_mass_velocity(p: CartParameters, theta, u, theta_dot):
-    """Lab velocity (x', y') of the cart's centre of mass (the reconstruction equation)."""
+    """Lab velocity (x', y') of the cart's centre of mass (the reconstruction equation).
+
+    Parameters
+    ----------
+    p : CartParameters
+    theta : float or numpy.ndarray
+        Heading (rad).
+    u : float or numpy.ndarray
+        Forward speed (L/T).
+    theta_dot : float or numpy.ndarray
+        Heading rate (1/T).
+
+    Returns
+    -------
+    x_dot, y_dot : float or numpy.ndarray
+        ``u cos(theta) - a theta' sin(theta)``, ``u sin(theta) + a theta' cos(theta)`` (L/T).
+    """
     return _reconstruct(p.a, np.cos(theta), np.sin(theta), u, theta_dot)
 
 
@@ -233,6 +400,21 @@ def constraint_residual(p: CartParameters, theta, x_dot, y_dot, theta_dot):
     Zero on every admissible motion. The reduced integrator builds x', y' from the constraint,
     so there it checks the reconstruction; for the unreduced Lagrange-d'Alembert integrator it
     measures drift off the constraint.
+
+    Parameters
+    ----------
+    p : CartParameters
+    theta : float or numpy.ndarray
+        Heading (rad).
+    x_dot, y_dot : float or numpy.ndarray
+        Lab velocity of the cart's centre of mass (L/T).
+    theta_dot : float or numpy.ndarray
+        Heading rate (1/T).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The residual (L/T).
     """
     return -np.sin(theta) * x_dot + np.cos(theta) * y_dot - p.a * theta_dot
 
@@ -245,6 +427,19 @@ def judicious_offset_estimate(p: CartParameters, theta0: float, theta_desired: f
     is slow: a heading change theta_desired - theta0 goes with an offset change -B/(m (a+b)) times
     it. For c to end at 0, c(0) ~ B (theta_desired - theta0) / (m (a+b)). A starting guess for the
     root finder only.
+
+    Parameters
+    ----------
+    p : CartParameters
+    theta0 : float
+        Initial heading (rad).
+    theta_desired : float
+        Desired heading (rad).
+
+    Returns
+    -------
+    float
+        The estimate of c(0) (L); 0 when the mass does not turn the cart (``m = 0`` or ``a + b = 0``).
     """
     if p.m == 0 or p.a + p.b == 0:
         return 0.0

@@ -77,7 +77,19 @@ def _delta(p: CartParameters, c):
 
 
 def kinematic_rotation_rate(p: CartParameters, c):
-    """g(c) = (m+M) m (a+b) / Delta(c) (rad/L): the heading turned per unit offset at zero momentum."""
+    """g(c) = (m+M) m (a+b) / Delta(c) (rad/L): the heading turned per unit offset at zero momentum.
+
+    Parameters
+    ----------
+    p : CartParameters
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``g(c)`` (rad/L).
+    """
     return (p.m + p.M) * p.m * (p.a + p.b) / _delta(p, c)
 
 
@@ -86,13 +98,36 @@ def kinematic_rotation(p: CartParameters, c):
 
     Closed form ``(m (a+b) / (B s)) atan(s c)``, ``s = sqrt(m M / (B (m+M)))``; odd in ``c``,
     bounded by ``pi m (a+b) / (2 B s)``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Phi(c)`` (rad; a 0-d array for a scalar ``c``).
     """
     scale, s = _coefficients(p)
     return scale * np.arctan(s * np.asarray(c, dtype=float))
 
 
 def offset_for_rotation(p: CartParameters, phi: float) -> float:
-    """The offset ``c`` (L) with ``Phi(c) = phi`` (rad); ``ValueError`` beyond the reach ``Phi(inf)``."""
+    """The offset ``c`` (L) with ``Phi(c) = phi`` (rad); ``ValueError`` beyond the reach ``Phi(inf)``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    phi : float
+        Kinematic rotation (rad).
+
+    Returns
+    -------
+    float
+        The offset (L).
+    """
     scale, s = _coefficients(p)
     if scale == 0.0:
         if phi == 0.0:
@@ -105,7 +140,21 @@ def offset_for_rotation(p: CartParameters, phi: float) -> float:
 
 
 def spin(p: CartParameters, p1, p2, c):
-    """N = (m+M) p1 + m c p2 (M^2 L^2/T); zero in every steady straight motion; N' = -A p2 theta'."""
+    """N = (m+M) p1 + m c p2 (M^2 L^2/T); zero in every steady straight motion; N' = -A p2 theta'.
+
+    Parameters
+    ----------
+    p : CartParameters
+    p1, p2 : float or array_like
+        Angular momentum about the wheel contact (M L^2/T) and forward linear momentum (M L/T).
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``N`` (M^2 L^2/T).
+    """
     return (p.m + p.M) * np.asarray(p1) + p.m * np.asarray(c) * np.asarray(p2)
 
 
@@ -113,18 +162,59 @@ def settled_heading(p: CartParameters, theta, p1, p2, c):
     """theta_inf = theta + N / (A p2) (rad): where the heading settles with the mass held and p2 kept.
 
     Exactly ``d theta_inf/dt = (N/A) d(1/p2)/dt`` (module docstring). Undefined (inf) at ``p2 = 0``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    theta : float or array_like
+        Heading (rad, counter-clockwise from the lab x axis).
+    p1, p2 : float or array_like
+        The momenta (M L^2/T, M L/T).
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``theta_inf`` (rad).
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.asarray(theta) + spin(p, p1, p2, c) / (p.A * np.asarray(p2))
 
 
 def relaxation_rate(p: CartParameters, p2, c):
-    """A p2 / Delta(c) (1/T): the rate at which the spin decays with the mass at rest at ``c``."""
+    """A p2 / Delta(c) (1/T): the rate at which the spin decays with the mass at rest at ``c``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    p2 : float or array_like
+        Forward linear momentum (M L/T).
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    numpy.ndarray
+        The decay rate (1/T).
+    """
     return p.A * np.asarray(p2) / _delta(p, c)
 
 
 def thrust_weight(p: CartParameters, c):
-    """w(c) = g(c) (A g(c) - m) (M/L): at low speed ``p2' ~ w(c) c'^2``; positive inside ``critical_offset``."""
+    """w(c) = g(c) (A g(c) - m) (M/L): at low speed ``p2' ~ w(c) c'^2``; positive inside ``critical_offset``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    c : float or array_like
+        The mass's offset (L).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``w(c)`` (M/L).
+    """
     g = kinematic_rotation_rate(p, c)
     return g * (p.A * g - p.m)
 
@@ -133,6 +223,15 @@ def critical_offset(p: CartParameters) -> float:
     """|c| (L) where an oscillating mass stops pushing and starts braking: sqrt((m+M)(a b M - J) / (m M)).
 
     0 when ``J >= a b M`` (the cart is never pushed forward) or ``m = 0``.
+
+    Parameters
+    ----------
+    p : CartParameters
+
+    Returns
+    -------
+    float
+        ``c_crit`` (L).
     """
     if p.m == 0:
         return 0.0
@@ -143,7 +242,24 @@ def critical_offset(p: CartParameters) -> float:
 def gait_thrust(p: CartParameters, c_bias, amplitude, frequency, speed):
     """Mean dp2/dt (M L/T^2) of ``c = c_bias + amplitude sin(frequency t)`` about straight motion at ``speed``.
 
-    Second order in ``amplitude`` (L); ``frequency`` in rad/T, ``speed`` the forward speed (L/T).
+    Second order in ``amplitude``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    c_bias : float or array_like
+        Centre of the oscillation (L).
+    amplitude : float or array_like
+        Its amplitude (L).
+    frequency : float or array_like
+        Its frequency (rad/T).
+    speed : float or array_like
+        Forward speed of the straight motion (L/T).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``<p2'>`` (M L/T^2): > 0 pushes the cart forward, < 0 brakes it.
     """
     k = p.m * (p.a + p.b)
     b_eff = _delta(p, c_bias) / (p.m + p.M)
@@ -157,7 +273,20 @@ def ratchet_rotation(p: CartParameters, c_from: float, c_to: float, p_low: float
 
     The move turns the cart by ``Phi(c_from) - Phi(c_to)`` and spins it with ``N = -A p_low (that)``;
     a quick change of momentum to ``p_high`` keeps ``(1 - p_low/p_high)`` of the turn once the spin
-    has decayed (``d theta_inf = (N/A) d(1/p2)``). Momenta in M L/T.
+    has decayed (``d theta_inf = (N/A) d(1/p2)``).
+
+    Parameters
+    ----------
+    p : CartParameters
+    c_from, c_to : float
+        The mass's offset before and after the move (L).
+    p_low, p_high : float
+        Forward momentum during the move and after it (M L/T).
+
+    Returns
+    -------
+    float
+        The heading change once the spin has decayed (rad, counter-clockwise).
     """
     r = float(kinematic_rotation(p, c_from) - kinematic_rotation(p, c_to))
     return r * (1.0 - p_low / p_high)

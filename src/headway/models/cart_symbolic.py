@@ -45,7 +45,21 @@ __all__ = [
 
 @dataclass(frozen=True)
 class CartSymbols:
-    """Sympy symbols used throughout the derivation."""
+    """Sympy symbols used throughout the derivation.
+
+    Parameters
+    ----------
+    t : sympy.Symbol
+        Time.
+    a, b, M, J, m : sympy.Symbol
+        The parameters of :class:`~headway.models.cart.CartParameters`.
+    x, y, th, c : sympy.Symbol
+        The configuration: lab position of the cart's centre of mass, heading, the mass's offset.
+    xd, yd, thd, cd, cdd : sympy.Symbol
+        The velocities ``x', y', theta', c'`` and the input ``c''``.
+    u, p1, p2 : sympy.Symbol
+        The reduced variables: forward speed and the nonholonomic momenta.
+    """
 
     t: sp.Symbol
     a: sp.Symbol
@@ -213,9 +227,17 @@ def _constrained_velocity_subs():
 def nonholonomic_momentum(constrained: bool = True) -> tuple[sp.Expr, sp.Expr]:
     """(p1, p2): the Legendre transform paired with the two fields of D_q.
 
-    p1 is the angular momentum about the wheel contact, p2 the forward linear momentum. With
-    ``constrained`` the velocities satisfy the constraint and the result is in (u, theta', c, c');
-    otherwise in (x', y', theta', c, c') as printed in the paper.
+    p1 is the angular momentum about the wheel contact, p2 the forward linear momentum.
+
+    Parameters
+    ----------
+    constrained : bool
+        The velocities satisfy the constraint and the result is in (u, theta', c, c'); otherwise
+        in (x', y', theta', c, c') as printed in the paper.
+
+    Returns
+    -------
+    p1, p2 : sympy.Expr
     """
     s = symbols()
     L = lagrangian()
@@ -268,9 +290,18 @@ def momentum_equations() -> tuple[sp.Expr, sp.Expr]:
 def printed_equation_2(corrected: bool = False) -> tuple[sp.Expr, sp.Expr]:
     """The paper's printed equations (2) for (p1', p2'), transcribed for comparison only.
 
-    With ``corrected=True`` the three errata are applied: B = J + m (a+b)^2 + a^2 M (the factor m
-    is missing in print), the denominator G is Delta^2 rather than G^2 = Delta^4, and the sign of
-    p2' is reversed. ``c'` is the plain symbol ``cdot``.
+    ``c'`` is the plain symbol ``cdot``.
+
+    Parameters
+    ----------
+    corrected : bool
+        Apply the three errata: B = J + m (a+b)^2 + a^2 M (the factor m is missing in print), the
+        denominator G is Delta^2 rather than G^2 = Delta^4, and the sign of p2' is reversed.
+
+    Returns
+    -------
+    p1_dot, p2_dot : sympy.Expr
+        In the symbols of :func:`symbols` (p1, p2, c, cdot and the parameters).
     """
     s = symbols()
     a, b, M, J, m, c, cd, p1, p2 = s.a, s.b, s.M, s.J, s.m, s.c, s.cd, s.p1, s.p2
@@ -293,9 +324,17 @@ def printed_equation_2(corrected: bool = False) -> tuple[sp.Expr, sp.Expr]:
 def numeric(name: str):
     """A lambdified numeric function of a derived expression.
 
-    ``"momentum"``: f(p1, p2, c, cd, a, b, M, J, m) -> (p1', p2');
-    ``"velocities"``: f(p1, p2, c, cd, a, b, M, J, m) -> (theta', u);
-    ``"unreduced"``: f(theta, xd, yd, thd, c, cd, cdd, a, b, M, J, m) -> (x'', y'', theta'', lam).
+    Parameters
+    ----------
+    name : {"momentum", "velocities", "unreduced"}
+        Which expression.
+
+    Returns
+    -------
+    callable
+        ``"momentum"``: f(p1, p2, c, cd, a, b, M, J, m) -> (p1', p2');
+        ``"velocities"``: f(p1, p2, c, cd, a, b, M, J, m) -> (theta', u);
+        ``"unreduced"``: f(theta, xd, yd, thd, c, cd, cdd, a, b, M, J, m) -> (x'', y'', theta'', lam).
     """
     s = symbols()
     par = (s.a, s.b, s.M, s.J, s.m)

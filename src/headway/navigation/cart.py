@@ -40,16 +40,48 @@ __all__ = ["cruise_invariant", "lateral_reach", "mass_offset_for_displacement", 
 
 
 def wheel_position(p: CartParameters, x, y, theta):
-    """Lab position of the wheel contact (L): a distance ``a`` behind the cart's centre of mass."""
+    """Lab position of the wheel contact (L): a distance ``a`` behind the cart's centre of mass.
+
+    Parameters
+    ----------
+    p : CartParameters
+    x, y : float or array_like
+        Lab position of the cart's centre of mass (L).
+    theta : float or array_like
+        Heading (rad, counter-clockwise from the lab x axis).
+
+    Returns
+    -------
+    x, y : float or numpy.ndarray
+        The wheel contact (L).
+    """
     return x - p.a * np.cos(theta), y - p.a * np.sin(theta)
 
 
 def cruise_invariant(p: CartParameters, x, y, theta, c, *, theta_ref: float = 0.0, origin=(0.0, 0.0)):
     """``I = m (a+b) c + B theta + A d`` (M L^2), ``d`` the wheel's lateral displacement (L).
 
-    ``d`` is measured from the line through ``origin`` at angle ``theta_ref`` (positive to its
-    left) and ``theta`` relative to ``theta_ref``; ``I`` is constant to second order in the
-    deviations while the forward speed is constant.
+    ``I`` is constant to second order in the deviations while the forward speed is constant.
+
+    Parameters
+    ----------
+    p : CartParameters
+    x, y : float or array_like
+        Lab position of the cart's centre of mass (L).
+    theta : float or array_like
+        Heading (rad), counted in ``I`` relative to ``theta_ref``.
+    c : float or array_like
+        The mass's offset (L).
+    theta_ref : float
+        The cruise heading (rad).
+    origin : (float, float)
+        A point of the cruise line (L); ``d`` is measured from the line through it at angle
+        ``theta_ref``, positive to its left.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``I`` (M L^2).
     """
     wx, wy = wheel_position(p, np.asarray(x, float), np.asarray(y, float), np.asarray(theta, float))
     d = -(wx - origin[0]) * math.sin(theta_ref) + (wy - origin[1]) * math.cos(theta_ref)
@@ -57,14 +89,38 @@ def cruise_invariant(p: CartParameters, x, y, theta, c, *, theta_ref: float = 0.
 
 
 def mass_offset_for_displacement(p: CartParameters, d: float) -> float:
-    """Change of the mass offset (L) that goes with a lateral displacement ``d`` (L) at cruise."""
+    """Change of the mass offset (L) that goes with a lateral displacement ``d`` (L) at cruise.
+
+    Parameters
+    ----------
+    p : CartParameters
+    d : float
+        Lateral displacement of the wheel contact from the cruise line (L, positive to the left).
+
+    Returns
+    -------
+    float
+        ``-A d / (m (a+b))`` (L); ``inf`` when the mass does not turn the cart and ``d != 0``.
+    """
     if p.m == 0 or p.a + p.b == 0:
         return math.inf if d else 0.0
     return -p.A * d / (p.m * (p.a + p.b))
 
 
 def lateral_reach(p: CartParameters, c_max: float) -> float:
-    """Largest lateral displacement (L) from the cruise line with the mass within ``|c| <= c_max``."""
+    """Largest lateral displacement (L) from the cruise line with the mass within ``|c| <= c_max``.
+
+    Parameters
+    ----------
+    p : CartParameters
+    c_max : float
+        The mass's travel (L).
+
+    Returns
+    -------
+    float
+        ``m |a+b| c_max / |A|`` (L); ``inf`` for ``A = 0``.
+    """
     if p.A == 0:
         return math.inf
     return abs(p.m * (p.a + p.b)) * c_max / abs(p.A)
@@ -72,7 +128,23 @@ def lateral_reach(p: CartParameters, c_max: float) -> float:
 
 @dataclass
 class MissionInfeasible(ValueError):
-    """A waypoint the cart cannot reach with its mass on the rail (cruise-invariant estimate)."""
+    """A waypoint the cart cannot reach with its mass on the rail (cruise-invariant estimate).
+
+    Parameters
+    ----------
+    index : int
+        The waypoint's index in the mission.
+    waypoint : (float, float)
+        Its lab position (L).
+    displacement : float
+        Its signed distance from the cruise line (L, positive to the left).
+    offset : float
+        The mass offset it needs (L).
+    c_max : float
+        The rail (L).
+    reach : float
+        The cart's lateral reach (:func:`lateral_reach`, L).
+    """
 
     index: int
     waypoint: tuple[float, float]
@@ -95,6 +167,21 @@ def check_mission(p: CartParameters, start, waypoints, c_max: float) -> list[flo
     mass centred (the judicious start), so waypoint ``k`` at signed distance ``d_k`` from that
     line needs ``c_k = -A d_k / (m (a+b))``. An estimate to first order in the heading
     deviations; the run itself checks the rail (``simulation.c_limit``).
+
+    Parameters
+    ----------
+    p : CartParameters
+    start : (float, float)
+        The cart's start (L).
+    waypoints : sequence of (float, float)
+        The mission's waypoints (lab frame, L).
+    c_max : float
+        The rail (L).
+
+    Returns
+    -------
+    list of float
+        The estimated offset at each waypoint (L).
 
     Raises
     ------

@@ -46,8 +46,25 @@ class SpeedRequestError(ValueError):
 class SpeedMap:
     """``speed = coefficient * kp ** exponent`` for one scenario (speed in L/T, kp as in the law).
 
-    ``kp_ref`` and ``speed_ref`` are the calibration run's gain and its measured asymptotic speed
-    (mean centroid speed over the last ``tail`` of the run).
+    Parameters
+    ----------
+    vehicle : str
+        The vehicle's kind.
+    exponent : float
+        Of its gain-to-speed symmetry (cart 1/2, foil 1).
+    kp_ref : float
+        The calibration run's gain.
+    speed_ref : float
+        Its measured speed (L/T; :func:`measured_speed`).
+    tail : float
+        Fraction of the run the speed was averaged over.
+    key : str
+        Hash of the calibrated scenario (the cache key).
+
+    Attributes
+    ----------
+    coefficient : float
+        ``speed_ref / kp_ref ** exponent``.
     """
 
     vehicle: str
@@ -62,11 +79,33 @@ class SpeedMap:
         return self.speed_ref / self.kp_ref**self.exponent
 
     def speed(self, kp: float) -> float:
-        """Asymptotic speed at gain ``kp``."""
+        """Asymptotic speed at gain ``kp``.
+
+        Parameters
+        ----------
+        kp : float
+            The gain, as in the law.
+
+        Returns
+        -------
+        float
+            Speed (L/T).
+        """
         return self.coefficient * kp**self.exponent
 
     def gain(self, speed: float) -> float:
-        """The gain that gives the asymptotic ``speed``."""
+        """The gain that gives the asymptotic ``speed``.
+
+        Parameters
+        ----------
+        speed : float
+            Requested speed (L/T), > 0 (:class:`SpeedRequestError` otherwise).
+
+        Returns
+        -------
+        float
+            The gain.
+        """
         if not speed > 0:
             raise SpeedRequestError(f"control.speed = {speed!r}: must be > 0")
         return (speed / self.coefficient) ** (1.0 / self.exponent)
@@ -116,10 +155,30 @@ def _check_symmetry(scenario):
 def measured_speed(res, tail: float = 0.05) -> float:
     """The speed a request is compared with (L/T): for a waypoint mission the mean from the first
     waypoint on (:func:`~headway.analysis.metrics.mission_speed`), otherwise the mean over the last
-    ``tail`` of the run (the asymptotic speed)."""
+    ``tail`` of the run (the asymptotic speed).
+
+    Parameters
+    ----------
+    res : Result
+        A run with a ``speed`` series.
+    tail : float
+        Fraction of the run averaged over (not for a mission).
+
+    Returns
+    -------
+    float
+        Speed (L/T).
+    """
     if "waypoint_index" in res.series:
         return mission_speed(res.t, res["speed"], res["waypoint_index"])[0]
     return tail_mean(res.t, res["speed"], tail)
+
+
+def _with_gain(v, scenario, kp: float):
+    """``v.with_gain(scenario, kp)``, or :class:`SpeedRequestError` for a vehicle without it."""
+    if v.with_gain is None:
+        raise SpeedRequestError(f"control.speed: the {v.kind} cannot have its gain replaced (no with_gain)")
+    return v.with_gain(scenario, kp)
 
 
 def _reference(scenario, kp_ref: float | None):
@@ -131,7 +190,7 @@ def _reference(scenario, kp_ref: float | None):
         # a requested speed leaves a placeholder gain; the foil at kp = 1 would take 12 times
         # longer than at the paper's gain
         kp_ref = kp.values[0] if scenario.speed is None and len(kp.times) == 1 else v.kp_ref
-    ref = dataclasses.replace(v.with_gain(scenario, float(kp_ref)), speed=None, speed_schedule=None)
+    ref = dataclasses.replace(_with_gain(v, scenario, float(kp_ref)), speed=None, speed_schedule=None)
     return ref, float(kp_ref)
 
 
@@ -143,6 +202,23 @@ def reference_run(scenario, *, kp_ref: float | None = None, tail: float = 0.05, 
     :class:`~headway.simulation.result.Result` of that run and the :class:`SpeedMap` it fixes (not
     cached). Raises :class:`SpeedRequestError` when the symmetry does not hold for the scenario,
     the run diverges, or a mission does not reach its first waypoint.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario of the proportional or waypoint law, from rest.
+    kp_ref : float, optional
+        The reference gain.
+    tail : float
+        Fraction of the run the speed is averaged over.
+    progress : callable, optional
+        ``progress(t, t_final)`` of the run.
+
+    Returns
+    -------
+    result : Result
+        The reference run.
+    speed_map : SpeedMap
     """
     ref, kp_ref = _reference(scenario, kp_ref)
     v = get_vehicle(ref.kind)
@@ -165,6 +241,20 @@ def calibrate(scenario, *, kp_ref: float | None = None, tail: float = 0.05, use_
     asymptotic speed (for a mission: its speed from the first waypoint on); the exact scaling law
     of the vehicle does the rest. The result is cached in :func:`cache_dir` under a hash of the
     scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    kp_ref : float, optional
+        The reference gain (:func:`reference_run`).
+    tail : float
+        Fraction of the run the speed is averaged over.
+    use_cache : bool
+        Read and write the cache.
+
+    Returns
+    -------
+    SpeedMap
     """
     ref, kp_ref = _reference(scenario, kp_ref)
     key = _key(ref, tail)
@@ -187,7 +277,21 @@ def calibrate(scenario, *, kp_ref: float | None = None, tail: float = 0.05, use_
 
 
 def gain_for_speed(scenario, speed: float, **kwargs) -> tuple[float, SpeedMap]:
-    """The gain that gives ``speed`` for a scenario, and the map used."""
+    """The gain that gives ``speed`` for a scenario, and the map used.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    speed : float
+        Requested speed (L/T).
+    **kwargs
+        Passed to :func:`calibrate` (``kp_ref``, ``tail``, ``use_cache``).
+
+    Returns
+    -------
+    kp : float
+    speed_map : SpeedMap
+    """
     sm = calibrate(scenario, **kwargs)
     return sm.gain(speed), sm
 
@@ -201,6 +305,18 @@ def simulate_at_speed(scenario, progress=None):
     by round-off that the chaotic wake amplifies (docs/navigation.md); the factor is in the
     attribute ``time_rescaled_by``. Otherwise the scenario is run at the gain found. A request that
     cannot be met raises :class:`SpeedRequestError`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        With ``speed`` set (``control.speed``, L/T).
+    progress : callable, optional
+        ``progress(t, t_final)``.
+
+    Returns
+    -------
+    Result
+        The run; the gain used is in its attributes.
     """
     v = get_vehicle(scenario.kind)
     if v.rescale is not None:
@@ -209,7 +325,7 @@ def simulate_at_speed(scenario, progress=None):
         res = v.rescale(ref, sm.kp_ref / kp)
     else:
         kp, sm = gain_for_speed(scenario, scenario.speed)
-        res = v.run(dataclasses.replace(v.with_gain(scenario, kp), speed=None, speed_schedule=None), progress)
+        res = v.run(dataclasses.replace(_with_gain(v, scenario, kp), speed=None, speed_schedule=None), progress)
     res.attrs.update(requested_speed=scenario.speed, kp_from_speed=kp, speed_map_exponent=sm.exponent,
                      speed_map_coefficient=sm.coefficient, speed_map_kp_ref=sm.kp_ref)
     return res

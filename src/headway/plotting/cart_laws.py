@@ -24,7 +24,18 @@ _LABELS = ("did what was asked", "bounded, not there", "diverged or off the rail
 
 
 def outcome(ds):
-    """0 covered, 1 bounded but not covered, 2 diverged, failed or beyond the rail (an ``xarray.DataArray``)."""
+    """0 covered, 1 bounded but not covered, 2 diverged, failed or beyond the rail (an ``xarray.DataArray``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map of :func:`headway.analysis.cart_laws.law_maps`.
+
+    Returns
+    -------
+    xarray.DataArray of int
+        On the map's axes.
+    """
     from ..analysis.cart_laws import C_MAX, covered
 
     bad = (ds["status"] != 0) | ~(ds["max_abs_c"] <= C_MAX + 1e-9)
@@ -68,13 +79,14 @@ def _judicious_curve(n: int = 5):
     from dataclasses import replace
 
     from ..control.laws import Proportional
+    from ..control.schedules import Schedule, as_schedule
     from ..io.scenario import load_scenario
     from ..simulation.cart import judicious_offset
 
     sc = load_scenario("headway:cart-fig4")
     xs, ys = [], []
     for step in np.linspace(-0.4, 0.4, n):
-        law = Proportional(1.0, sc.initial.theta + float(step))
+        law = Proportional(Schedule.constant(1.0), as_schedule(sc.initial.theta + float(step), "heading"))
         try:
             j = judicious_offset(sc.vehicle, replace(sc.initial, c=0.0), law)
         except RuntimeError:
@@ -86,7 +98,19 @@ def _judicious_curve(n: int = 5):
 
 
 def cart_laws_figure(maps: dict, *, judicious: tuple | None = None):
-    """The 2 x 2 figure from the datasets of :func:`headway.analysis.cart_laws.law_maps`."""
+    """The 2 x 2 figure from the datasets of :func:`headway.analysis.cart_laws.law_maps`.
+
+    Parameters
+    ----------
+    maps : dict of str -> xarray.Dataset
+        The four maps by name.
+    judicious : (array_like, array_like), optional
+        Heading steps (rad) and the judicious offsets c(0) (L) drawn on the top-left panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
@@ -124,8 +148,20 @@ def cart_laws_figure(maps: dict, *, judicious: tuple | None = None):
 def cart_laws(out_dir, progress: Callable | None = None, *, resolution: str = "ci") -> FigureOutput:
     """Compute the four maps (:func:`headway.analysis.cart_laws.law_maps`) and draw ``cart-laws``.
 
-    ``progress(i, n)`` is called after each run (as the other figures call it with model time).
-    The summary gives, per map, the share of its points where the law did what was asked.
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files (``cart-laws.png``, ``.pdf``).
+    progress : callable, optional
+        ``progress(i, n)``, called after each run (as the other figures call it with model time).
+    resolution : {"ci", "full"}
+        Points per axis of the maps.
+
+    Returns
+    -------
+    FigureOutput
+        The files; the summary gives, per map, the share of its points where the law did what
+        was asked.
     """
     import matplotlib.pyplot as plt
 

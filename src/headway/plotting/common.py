@@ -1,6 +1,7 @@
 """What the figure modules share: the record of a figure written and the writer of its files.
 
-The figure modules (:mod:`.figures`, :mod:`.foil`, :mod:`.navigation`) import from here and
+The figure modules (:mod:`~headway.plotting.figures`, :mod:`~headway.plotting.foil`,
+:mod:`~headway.plotting.navigation`) import from here and
 never from one another's helpers, so that their imports run one way.
 """
 from __future__ import annotations
@@ -16,7 +17,17 @@ FORMATS = ("png", "pdf")
 
 @dataclass
 class FigureOutput:
-    """Files written by one figure and a text summary."""
+    """Files written by one figure and a text summary.
+
+    Parameters
+    ----------
+    name : str
+        The figure's name.
+    files : list of Path
+        The files written.
+    summary : str
+        What the figure shows, as text.
+    """
 
     name: str
     files: list[Path] = field(default_factory=list)
@@ -24,7 +35,21 @@ class FigureOutput:
 
 
 def save_figure(fig, out_dir, name: str) -> list[Path]:
-    """Write ``fig`` as ``out_dir/name.png`` and ``.pdf`` (150 dpi, each atomically); the paths."""
+    """Write ``fig`` as ``out_dir/name.png`` and ``.pdf`` (150 dpi, each atomically).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    out_dir : str or Path
+        The folder (created if missing).
+    name : str
+        File name without suffix.
+
+    Returns
+    -------
+    list of Path
+        The files, in the order of :data:`FORMATS`.
+    """
     from ..simulation.result import atomic_write
 
     out_dir = Path(out_dir)

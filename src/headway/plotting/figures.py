@@ -29,6 +29,24 @@ def draw_cart(ax, params, x, y, theta, c, *, color="C0", alpha=1.0, width=None):
     The body is drawn from the wheel contact (a behind the centre of mass) to a little past the
     mass track; the wheel is a thick stroke along the body axis at the contact, the mass a dot at
     body coordinates (b, c).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    params : CartParameters
+        Its ``a`` and ``b`` (L).
+    x, y : float
+        Lab position of the cart's centre of mass (L).
+    theta : float
+        Heading (rad, counter-clockwise from the lab x axis).
+    c : float
+        The mass's offset (L, to the left).
+    color : str
+        Colour of the body.
+    alpha : float
+        Opacity.
+    width : float, optional
+        Half-width of the body (L; default ``0.35 (|a| + |b| + 1)``).
     """
     from matplotlib.patches import Polygon
 
@@ -53,7 +71,21 @@ def _cart_fig4_scenario(kp: float, t_final: float):
 
 
 def fig1(out_dir, progress: Callable | None = None, *, t_final: float = 3000.0) -> FigureOutput:
-    """Fig. 1: the path of the cart's centre of mass with the cart drawn at a few instants."""
+    """Fig. 1: the path of the cart's centre of mass with the cart drawn at a few instants.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files (``fig1.png``, ``.pdf``).
+    progress : callable, optional
+        ``progress(t, t_final)`` of the run.
+    t_final : float
+        End of the run (T).
+
+    Returns
+    -------
+    FigureOutput
+    """
     import matplotlib.pyplot as plt
 
     out_dir = Path(out_dir)
@@ -87,7 +119,24 @@ def fig1(out_dir, progress: Callable | None = None, *, t_final: float = 3000.0) 
 
 def fig4(out_dir, progress: Callable | None = None, *, t_final: float = 4000.0,
          gains: tuple[float, float] = (0.25, 1.0)) -> FigureOutput:
-    """Fig. 4: heading, speed and mass offset against time for two gains (rows)."""
+    """Fig. 4: heading, speed and mass offset against time for two gains (rows).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files (``fig4.png``, ``.pdf``).
+    progress : callable, optional
+        ``progress(t, t_final)`` of each run.
+    t_final : float
+        End of the runs (T).
+    gains : tuple of float
+        The gains ``kp``, one row each (L/(T^2 rad)).
+
+    Returns
+    -------
+    FigureOutput
+        The summary gives the final speeds and their ratio against ``sqrt`` of the gain ratio.
+    """
     import matplotlib.pyplot as plt
 
     out_dir = Path(out_dir)
@@ -126,8 +175,22 @@ def navigation(out_dir, progress: Callable | None = None, *, missions: dict | No
 
     ``navigation-cart``: the cart's gentle S at a requested speed (its lateral axis stretched: the
     S is 1.5 wide and 160 long); ``navigation-foil``: the foil's square and its 180-degree turn and
-    back at a requested speed. The summary lists, per mission, the waypoints reached, the settled
-    mean speed against the request and the RMS cross-track error.
+    back at a requested speed.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files.
+    progress : callable, optional
+        ``progress(t, t_final)`` of each run.
+    missions : dict of str -> tuple of str, optional
+        Figure file -> the bundled missions it draws (default :data:`MISSIONS`).
+
+    Returns
+    -------
+    FigureOutput
+        The summary lists, per mission, the waypoints reached, the settled mean speed against the
+        request and the RMS cross-track error.
     """
     import matplotlib.pyplot as plt
 

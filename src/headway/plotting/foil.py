@@ -33,19 +33,70 @@ def _shape(attrs: dict, camber: float):
 
 
 def foil_outline(attrs: dict, camber: float, origin: complex, theta: float, n: int = 200) -> np.ndarray:
-    """Lab-frame outline ``z = origin + exp(i theta) Z`` of the foil for a camber value."""
+    """Lab-frame outline ``z = origin + exp(i theta) Z`` of the foil for a camber value.
+
+    Parameters
+    ----------
+    attrs : dict
+        A foil run's attributes (its ``family``, ``r_c``, ``k`` or ``a``, ``eps0``).
+    camber : float
+        ``s`` (L).
+    origin : complex
+        Lab position of the body origin ``Z = 0`` (L).
+    theta : float
+        Heading (rad, counter-clockwise).
+    n : int
+        Points of the outline.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n + 1,)
+        The closed outline, lab frame (L).
+    """
     Z = _shape(attrs, camber).boundary(n, closed=True)
     return origin + np.exp(1j * theta) * Z
 
 
 def draw_foil(ax, attrs: dict, camber: float, origin: complex, theta: float, *, color="k", alpha=1.0):
-    """Fill the foil outline into ``ax``."""
+    """Fill the foil outline into ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    attrs, camber, origin, theta
+        As for :func:`foil_outline`.
+    color : str
+        Fill colour.
+    alpha : float
+        Opacity.
+
+    Returns
+    -------
+    matplotlib.patches.Polygon
+    """
     z = foil_outline(attrs, camber, origin, theta)
     return ax.fill(z.real, z.imag, color=color, alpha=alpha, lw=0.5, zorder=3)[0]
 
 
 def draw_wake(ax, x, y, gamma, *, scale: float | None = None):
-    """Scatter the point vortices: colour by sign, area by strength."""
+    """Scatter the point vortices: colour by sign, area by strength.
+
+    Red counter-clockwise (``gamma > 0``), blue clockwise; NaN entries are skipped.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    x, y : array_like
+        Lab positions (L).
+    gamma : array_like
+        Circulations (L^2/T).
+    scale : float, optional
+        The ``|gamma|`` of the largest marker (default: the largest given).
+
+    Returns
+    -------
+    matplotlib.collections.PathCollection
+    """
     ok = np.isfinite(x) & np.isfinite(gamma)
     x, y, g = np.asarray(x)[ok], np.asarray(y)[ok], np.asarray(gamma)[ok]
     if scale is None:
@@ -62,8 +113,21 @@ def _series_at(ds, name, t):
 def plot_snapshot(ds, ax=None, *, time: float | None = None, window: float | None = None):
     """The foil and its wake at one time of a run (an xarray dataset of a foil result).
 
-    ``time`` defaults to the final time, where the exact final wake (``vortex_*``) is used;
-    other times use the stored wake history (``wake_*`` on ``t_wake``).
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A foil run's dataset.
+    ax : matplotlib.axes.Axes, optional
+        Drawn into if given, else a new figure.
+    time : float, optional
+        The time (T); default the final time, where the exact final wake (``vortex_*``) is used;
+        other times use the nearest sample of the stored wake history (``wake_*`` on ``t_wake``).
+    window : float, optional
+        Width of the frame around the foil (L); default: the path swum so far and the near wake.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
     """
     import matplotlib.pyplot as plt
 
@@ -110,7 +174,9 @@ def _fig2_setup(over: dict) -> tuple:
     sc = load_scenario(scenario_path("foil-fig2"))
     over = dict(over)
     if "kp" in over:
-        sc = get_vehicle(sc.kind).with_gain(sc, over.pop("kp"))
+        with_gain = get_vehicle(sc.kind).with_gain
+        assert with_gain is not None  # the foil registers one
+        sc = with_gain(sc, over.pop("kp"))
     parts = {"foil": sc.vehicle, "initial": sc.initial, "control": sc.control, "shedding": sc.shedding,
              "numerics": sc.simulation}
     changes: dict[str, dict] = {name: {} for name in parts}
@@ -200,10 +266,28 @@ def fig2(out_dir, progress: Callable | None = None, *, t_final: float = 20.0,
          gains: tuple[float, float] = (12.0, 4.0), overrides: dict | None = None, t_split: float = 8.0):
     """Fig. 2: the foil with its wake, heading against time, speed against time for two gains.
 
-    ``overrides`` are keyword arguments of ``simulate_foil`` replacing the bundled scenario's
-    (e.g. a coarser ``dt`` and ``shedding_interval`` for a quick look). The first gain's run is
-    computed as a start up to ``t_split`` and its continuation, which Fig. 5 shares (a split run
-    equals the unsplit one to round-off).
+    The first gain's run is computed as a start up to ``t_split`` and its continuation, which
+    Fig. 5 shares (a split run equals the unsplit one to round-off).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files (``fig2.png``, ``.pdf``).
+    progress : callable, optional
+        ``progress(t, t_final)`` of each run.
+    t_final : float
+        End of the runs (T).
+    gains : tuple of float
+        The gains ``kp`` (L/(T rad)); the wake is drawn for the first.
+    overrides : dict, optional
+        Keyword arguments of ``simulate_foil`` replacing the bundled scenario's (e.g. a coarser
+        ``dt`` and ``shedding_interval`` for a quick look).
+    t_split : float
+        Where the first gain's run is split (T; not below ``t_final``: unsplit).
+
+    Returns
+    -------
+    FigureOutput
     """
     import matplotlib.pyplot as plt
 
@@ -265,6 +349,22 @@ def fig5_runs(progress: Callable | None = None, *, t_step: float = 8.0, t_final:
     Runs are shared through the figure module's run cache (the ideal start and its ``kp0``
     continuation are Fig. 2's).
 
+    Parameters
+    ----------
+    progress : callable, optional
+        ``progress(t, t_final)`` of each run.
+    t_step, t_final : float
+        The gain step and the end (T).
+    gains_after : tuple of float
+        The gains after the step.
+    kp0 : float
+        The gain before it.
+    overrides : dict, optional
+        Keyword arguments of ``simulate_foil`` replacing the bundled scenario's numerics (not the
+        drag: ``ValueError``).
+    drag_coefficient : float
+        ``C_D`` of the dissipative model, > 0.
+
     Returns
     -------
     dict
@@ -289,13 +389,25 @@ def draw_fig5(runs: dict, *, t_step: float, kp0: float, gains_after: tuple[float
     with body drag (right), each with the foil and wake just before the gain step and at the end
     after the step to ``gains_after[0]``, and for each gain step the longitudinal velocity ``u``
     and the centroid speed against time, with the centroid speed of the run that keeps ``kp0``.
-    Speed panels share their axes across both columns. Returns the matplotlib figure."""
+    Speed panels share their axes across both columns.
+
+    Parameters
+    ----------
+    runs : dict
+        Of :func:`fig5_runs`.
+    t_step, kp0, gains_after, drag_coefficient
+        As given to :func:`fig5_runs` (for the titles and the step's marker).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(13, 13), constrained_layout=True)
     speed_axes = []
     columns = (("ideal", FIG5_IDEAL_TITLE, True), ("drag", _fig5_drag_title(drag_coefficient), False))
-    for sub, (model, title, ideal) in zip(fig.subfigures(1, 2), columns):
+    for sub, (model, title, ideal) in zip(fig.subfigures(1, 2, squeeze=False)[0], columns):
         sub.suptitle(title, fontsize=11)
         head, split = runs[model]
         gs = sub.add_gridspec(4, 1, height_ratios=[1.25, 1.25, 1, 1])
@@ -357,6 +469,18 @@ def fig5(out_dir, progress: Callable | None = None, *, t_step: float = 8.0, t_fi
     ``simulate_foil`` replacing the bundled scenario's numerics (e.g. a coarser ``dt`` for a quick
     look), for both columns; ``drag_coefficient`` is the right column's ``C_D`` (dimensionless,
     > 0). The ideal column is the paper's model (no drag), drawn as before with the kp0 run added.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder of the files (``fig5.png``, ``.pdf``).
+    progress, t_step, t_final, gains_after, kp0, overrides, drag_coefficient
+        As for :func:`fig5_runs`.
+
+    Returns
+    -------
+    FigureOutput
+        The summary gives the mean speeds before the step and at the end, per run.
     """
     import matplotlib.pyplot as plt
 
@@ -377,6 +501,24 @@ def animate(ds, path, *, fps: int = 20, window: float | None = None, progress: C
 
     GIF uses Pillow (always available with matplotlib); MP4 needs an ``ffmpeg`` executable.
     The file is written atomically.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A foil run's dataset, with its wake history.
+    path : str or Path
+        The ``.gif`` or ``.mp4`` file; one frame per wake sample.
+    fps : int
+        Frames per second.
+    window : float, optional
+        Width of the frame around the foil (L); default: the whole path and wake.
+    progress : callable, optional
+        ``progress(frames_done)``, after each frame.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
     """
     import matplotlib.pyplot as plt
     from matplotlib import animation

@@ -22,7 +22,20 @@ __all__ = ["plot_sweep", "fit_power_law", "stability_map", "gain_speed_map"]
 
 
 def fit_power_law(kp, speed) -> tuple[float, float]:
-    """Least-squares fit of log(speed) = log(C) + alpha log(kp) over finite, positive points."""
+    """Least-squares fit of log(speed) = log(C) + alpha log(kp) over finite, positive points.
+
+    Parameters
+    ----------
+    kp : array_like
+        Gains.
+    speed : array_like
+        Speeds at those gains (L/T).
+
+    Returns
+    -------
+    alpha, C : float
+        Exponent and coefficient of ``speed = C kp ** alpha``; NaN with fewer than two points.
+    """
     kp, speed = np.asarray(kp, float), np.asarray(speed, float)
     ok = np.isfinite(speed) & (speed > 0) & (kp > 0)
     if ok.sum() < 2:
@@ -32,7 +45,21 @@ def fit_power_law(kp, speed) -> tuple[float, float]:
 
 
 def gain_speed_map(ds, ax=None):
-    """Final speed against kp on log-log axes with the fitted power law; returns (ax, exponent)."""
+    """Final speed against kp on log-log axes with the fitted power law.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep over ``control.kp`` with ``final_speed``.
+    ax : matplotlib.axes.Axes, optional
+        Drawn into if given, else a new figure.
+
+    Returns
+    -------
+    ax : matplotlib.axes.Axes
+    exponent : float
+        The fitted exponent (:func:`fit_power_law`).
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -54,7 +81,21 @@ def gain_speed_map(ds, ax=None):
 def stability_map(ds, ax=None, *, judicious_points: int = 7, progress=None):
     """Status over heading step and initial offset, with the judicious-offset curve.
 
-    ``progress`` (optional) is called once per judicious-offset point computed.
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep over ``control.heading_step`` and ``initial.c`` with ``status`` (other axes: their
+        first value).
+    ax : matplotlib.axes.Axes, optional
+        Drawn into if given, else a new figure.
+    judicious_points : int
+        Heading steps at which the judicious offset is computed (a cart sweep).
+    progress : callable, optional
+        Called once per judicious-offset point computed.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
     """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
@@ -121,10 +162,21 @@ def _judicious_curve(ds, steps, n, progress=None):
 
 
 def plot_sweep(ds, path=None, progress=None):
-    """Draw the map that fits the sweep's axes; return (figure, text summary).
+    """Draw the map that fits the sweep's axes: a stability map, a gain-to-speed map, or each metric.
 
-    ``path``: image file to write (atomically); ``progress``: called per slow step (the
-    judicious-offset points of a stability map).
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep's dataset.
+    path : str or Path, optional
+        Image file to write (atomically, 150 dpi).
+    progress : callable, optional
+        Called per slow step (the judicious-offset points of a stability map).
+
+    Returns
+    -------
+    figure : matplotlib.figure.Figure
+    summary : str
     """
     import matplotlib.pyplot as plt
 

@@ -86,7 +86,7 @@ def _waypoints(attrs: dict) -> np.ndarray:
 
 def _positive(attrs: dict, name: str) -> float:
     """A positive finite float attribute, else NaN (absent, None, '' or not > 0)."""
-    v = attrs.get(name)
+    v: Any = attrs.get(name)
     try:
         v = float(v)
     except (TypeError, ValueError):
@@ -97,6 +97,13 @@ def _positive(attrs: dict, name: str) -> float:
 def _series(r, name: str) -> np.ndarray | None:
     v = r.series.get(name)
     return None if v is None else np.asarray(v, dtype=float)
+
+
+def _path(r) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled ``x``, ``y`` of a run (every vehicle's runs have them)."""
+    x, y = _series(r, "x"), _series(r, "y")
+    assert x is not None and y is not None, "a run without x, y"
+    return x, y
 
 
 def _arrival_indices(r, wps: np.ndarray, radius: float) -> np.ndarray:
@@ -118,7 +125,7 @@ def _arrival_indices(r, wps: np.ndarray, radius: float) -> np.ndarray:
         return out
     if not math.isfinite(radius):
         return out
-    x, y = _series(r, "x"), _series(r, "y")
+    x, y = _path(r)
     start = 0
     for k, (wx, wy) in enumerate(wps):
         hit = np.flatnonzero(np.hypot(x[start:] - wx, y[start:] - wy) <= radius)
@@ -169,6 +176,7 @@ def mission_summary(result) -> dict[str, Any]:
         ``status`` : str
             The result's status (``"completed"`` or ``"diverged"``).
         ``n_waypoints`` : int
+            Number of waypoints.
         ``waypoints`` : ndarray, shape (n, 2)
             Waypoint positions (L).
         ``acceptance_radius`` : float
@@ -413,13 +421,13 @@ def navigation_figure(results, labels: Sequence[str] | None = None, *, wake: boo
     ax_e = fig.add_subplot(gs[2, 1], sharex=ax_v)
 
     # ---- (a) paths --------------------------------------------------------------------------
-    starts = []
+    starts: list[tuple[float, float] | None] = []
     xs, ys = [], []
     wake_drawn = False
     n_outside = 0
     wakes = []
-    for i, (r, s, c, lab) in enumerate(zip(rs, summaries, colors, labels)):
-        x, y = _series(r, "x"), _series(r, "y")
+    for r, s, c, lab in zip(rs, summaries, colors, labels):
+        x, y = _path(r)
         ok = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
         if not ok.size:
             starts.append(None)

@@ -12,7 +12,18 @@ def names() -> list[str]:
 
 
 def path(name: str):
-    """A path-like handle to a bundled scenario file."""
+    """A path-like handle to a bundled scenario file.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name, without ``.toml`` (see :func:`names`).
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        The file (``FileNotFoundError`` listing the available names if there is none).
+    """
     p = resources.files(__name__) / f"{name}.toml"
     if not p.is_file():
         raise FileNotFoundError(f"no bundled scenario {name!r}; available: {', '.join(names())}")

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numba
 import numpy as np
@@ -455,7 +455,7 @@ class BatchControls:
     Build it with :meth:`from_laws` (control-law objects) or :meth:`proportional` (padded
     schedule arrays); :func:`simulate_cart_batch` also accepts law objects directly.
 
-    Attributes
+    Parameters
     ----------
     law : ndarray of int, shape (n,)
         :data:`LAW_NONE`, :data:`LAW_PROPORTIONAL` or :data:`LAW_PRESCRIBED` per run.
@@ -487,8 +487,20 @@ class BatchControls:
     def from_laws(cls, laws: Sequence, t_final: float = math.inf) -> "BatchControls":
         """Pack a sequence of control laws, each by its own ``pack(t_final)``.
 
-        ``t_final`` (T) bounds the schedule steps kept. The laws the kernel cannot run (PID,
-        waypoints, a clipped error) and objects that are not laws raise ``TypeError``.
+        The laws the kernel cannot run (PID, waypoints, a clipped error) and objects that are not
+        laws raise ``TypeError``.
+
+        Parameters
+        ----------
+        laws : sequence of laws
+            :class:`~headway.control.laws.Proportional`, :class:`~headway.control.laws.Prescribed`
+            or :class:`~headway.control.laws.NoControl`, one per run.
+        t_final : float
+            Bounds the schedule steps kept (T).
+
+        Returns
+        -------
+        BatchControls
         """
         rows = []
         for law in laws:
@@ -516,6 +528,10 @@ class BatchControls:
             The same for the desired heading (rad).
         sign : float or array_like, shape (n,)
             +1 (the paper's law) or -1, per run or shared.
+
+        Returns
+        -------
+        BatchControls
         """
         kt, kv = np.atleast_2d(np.asarray(kp_times, float)), np.atleast_2d(np.asarray(kp_values, float))
         ht, hv = np.atleast_2d(np.asarray(heading_times, float)), np.atleast_2d(np.asarray(heading_values, float))
@@ -555,7 +571,17 @@ class BatchControls:
         return cls(law, seg_t, seg_kp, seg_hd, n_seg, presc)
 
     def take(self, n: int) -> "BatchControls":
-        """The same controls for ``n`` runs (a batch of 1 is repeated)."""
+        """The same controls for ``n`` runs (a batch of 1 is repeated).
+
+        Parameters
+        ----------
+        n : int
+            Number of runs; ``ValueError`` unless it is ``len(self)`` or ``len(self) == 1``.
+
+        Returns
+        -------
+        BatchControls
+        """
         if len(self) == n:
             return self
         if len(self) != 1:
@@ -565,7 +591,18 @@ class BatchControls:
                              rep(self.n_seg), rep(self.prescribed))
 
     def heading_at(self, t) -> np.ndarray:
-        """Desired heading of each run at the times ``t`` (shape (n,); rad); NaN where not proportional."""
+        """Desired heading of each run at the times ``t`` (shape (n,); rad); NaN where not proportional.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            One time per run, or one shared (T).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Desired heading (rad).
+        """
         t = np.broadcast_to(np.asarray(t, float), (len(self),))
         out = np.full(len(self), np.nan)
         for i in range(len(self)):
@@ -602,13 +639,13 @@ def _columns(obj, names, kind, default, n) -> np.ndarray:
         unknown = set(obj) - set(names)
         if unknown:
             raise ValueError(f"unknown keys {sorted(unknown)}; expected some of {names}")
-        rows = np.empty((n, len(names)))
+        cols = np.empty((n, len(names)))
         for j, k in enumerate(names):
             v = obj.get(k, getattr(default, k))
             if isinstance(v, str):
                 raise ValueError(f"{k} must be numeric here, got {v!r}")
-            rows[:, j] = np.broadcast_to(np.asarray(v, dtype=float), (n,))
-        return rows
+            cols[:, j] = np.broadcast_to(np.asarray(v, dtype=float), (n,))
+        return cols
     else:
         rows = []
         for item in obj:
@@ -632,7 +669,7 @@ def _parameters(params, n) -> np.ndarray:
     return par
 
 
-def _as_params(par) -> SimpleNamespace:
+def _as_params(par) -> Any:  # duck-types CartParameters (array fields) for the model's formulas
     """An object with the attributes of CartParameters, holding arrays, for the model's formulas."""
     a, b, M, J, m = (par[:, j] for j in range(5))
     A, B = model.wheel_moments(a, b, M, J, m)
@@ -661,7 +698,7 @@ def _prescribed_c(ctl: BatchControls, t):
 class CartBatchResult:
     """Outcome of a batch of cart runs; row ``i`` of every array is run ``i``.
 
-    Attributes
+    Parameters
     ----------
     params : ndarray, shape (n, 5)
         ``(a, b, M, J, m)`` per run (L, L, M, M L^2, M).
@@ -697,6 +734,13 @@ class CartBatchResult:
         The settings used (``chunk`` is not used by the batch integrator).
     controls : BatchControls
         The packed control laws.
+
+    Attributes
+    ----------
+    completed, diverged : ndarray of bool, shape (n,)
+        The run reached ``t_final``; it stopped early.
+    status : list of str
+        ``"completed"`` or ``"diverged"`` per run.
     """
 
     params: np.ndarray
@@ -736,7 +780,17 @@ class CartBatchResult:
         return ["completed" if r == REASON_NONE else "diverged" for r in self.reason]
 
     def reason_text(self, i: int) -> str:
-        """Why run ``i`` stopped (empty when it completed)."""
+        """Why run ``i`` stopped (empty when it completed).
+
+        Parameters
+        ----------
+        i : int
+            The run.
+
+        Returns
+        -------
+        str
+        """
         r = int(self.reason[i])
         if r == REASON_NONE:
             return ""
@@ -745,9 +799,17 @@ class CartBatchResult:
     def sampled(self, name: str) -> np.ndarray:
         """A variable at the output times, shape (n, k).
 
-        ``name`` is a state component (``x``, ``y``, ``theta``, ``p1``, ``p2``, ``c``, ``c_dot``) or
-        one of ``u``, ``omega``, ``speed`` (L/T), ``energy`` (M L^2/T^2), ``theta_desired`` and
-        ``heading_error`` (rad; NaN without proportional control).
+        Parameters
+        ----------
+        name : str
+            A state component (``x``, ``y``, ``theta``, ``p1``, ``p2``, ``c``, ``c_dot``) or one of
+            ``u``, ``omega``, ``speed`` (L/T), ``energy`` (M L^2/T^2), ``theta_desired`` and
+            ``heading_error`` (rad; NaN without proportional control).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, k)
+            NaN after each run's ``t_end``.
         """
         if self.samples is None:
             raise ValueError("no samples: pass t_out")
@@ -756,14 +818,15 @@ class CartBatchResult:
             return s[:, :, model.STATE_NAMES.index(name)]
         if name in ("theta_desired", "heading_error"):
             ctl = self.controls
+            assert self.t_out is not None  # the times of the samples
             thd = np.full(s.shape[:2], np.nan)
             for i in range(len(self)):
                 if ctl.law[i] == LAW_PROPORTIONAL:
                     j = np.searchsorted(ctl.seg_t[i, : ctl.n_seg[i]], self.t_out, side="right") - 1
                     thd[i] = ctl.seg_heading[i, np.maximum(j, 0)]
             return thd if name == "theta_desired" else s[:, :, 2] - thd
-        p = _as_params(self.params)
-        p = SimpleNamespace(**{k: v[:, None] for k, v in vars(p).items()})
+        # CartParameters duck-typed with (n, 1) fields, broadcast against the (n, k) samples
+        p: Any = SimpleNamespace(**{k: v[:, None] for k, v in vars(_as_params(self.params)).items()})
         c, cd = s[:, :, 5], s[:, :, 6]
         w, u = model.velocities(p, s[:, :, 3], s[:, :, 4], c, cd)
         if name == "u":
@@ -946,10 +1009,9 @@ _STOP_REASONS = {
 def _reference_reason(res) -> int:
     """The REASON_* code of one ``simulate_cart`` result, from its structured stop."""
     code = None if res.stop is None else res.stop.code
-    try:
-        return _STOP_REASONS[code]
-    except KeyError:
-        raise ValueError(f"a cart run stopped with {code!r}, which the batch result has no code for") from None
+    if code not in _STOP_REASONS:
+        raise ValueError(f"a cart run stopped with {code!r}, which the batch result has no code for")
+    return _STOP_REASONS[code]
 
 
 def simulate_cart_batch_reference(params, initial, controls, numerics: CartNumerics | None = None, *,
@@ -962,6 +1024,20 @@ def simulate_cart_batch_reference(params, initial, controls, numerics: CartNumer
     (or None), divergence is seen at output times (``t_diverged`` and ``t_end`` are the first
     output time beyond the limit), and ``max_abs_c`` is over output samples. Step counts are 0
     (``n_rhs`` is filled).
+
+    Parameters
+    ----------
+    params, initial : as for :func:`simulate_cart_batch`
+    controls : law or sequence of laws
+        Control-law objects (not :class:`BatchControls`).
+    numerics : CartNumerics, optional
+        As for :func:`simulate_cart_batch`; ``output_dt`` sets the output grid.
+    t_out : array_like, optional
+        ``output_times(t_final, output_dt)`` or None.
+
+    Returns
+    -------
+    CartBatchResult
     """
     from .integrate import output_times
 

@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..control.laws import Controller, NoControl, Prescribed, Proportional, Waypoints
+from ..control.laws import NoControl, Prescribed, Proportional, Waypoints
+from ..control.schedules import as_schedule
 from ..models import cart as model
 from ..validation import ParameterError, check_bool, check_number
 from .integrate import METHODS, integrate_segments, output_times
@@ -38,9 +39,21 @@ __all__ = ["CartInitial", "CartNumerics", "CartCheckpoint", "cart_checkpoint", "
 class CartInitial:
     """Initial conditions (lab frame; angles in rad, counter-clockwise from the lab x axis).
 
-    ``u`` is the forward speed of the cart's centre of mass and ``omega`` its heading rate;
-    ``c`` is the mass's lateral offset (a number, or ``"auto"`` for the judicious offset under
-    proportional control) and ``c_dot`` its rate.
+    Parameters
+    ----------
+    x, y : float
+        Position of the cart's centre of mass (L).
+    theta : float
+        Heading (rad).
+    u : float
+        Forward speed of the cart's centre of mass (L/T).
+    omega : float
+        Heading rate (rad/T).
+    c : float or "auto"
+        The mass's lateral offset (L, positive to the left), or ``"auto"`` for the judicious
+        offset under proportional or waypoint control (:func:`judicious_offset`).
+    c_dot : float
+        Its rate (L/T).
     """
 
     x: float = 0.0
@@ -108,8 +121,12 @@ class CartNumerics:
         check_number("max_step", self.max_step, minimum=0.0)
 
 
-def _segment_rhs(p: model.CartParameters, control, t_start: float, y_start, ctl: Controller | None):
-    """The right-hand side valid on a segment starting at ``t_start`` in state ``y_start``."""
+def _segment_rhs(p: model.CartParameters, control, t_start: float, y_start, ctl: Any):
+    """The right-hand side valid on a segment starting at ``t_start`` in state ``y_start``.
+
+    ``ctl``: the law's memory, a :class:`~headway.control.laws.Controller` or a law's own
+    (``observes_state``); None for the laws without feedback.
+    """
     deriv = model.state_derivative
     if control.feedback and getattr(control, "observes_state", False):
         # a law that reads the whole state at its ticks and acts on c and c' (headway.control.steering)
@@ -188,7 +205,7 @@ def _integrate(p, init, control, num: CartNumerics, c0: float, t_out, progress=N
         stop=stop,
         method=integrator,
     )
-    res.controller = ctl
+    res.controller = ctl  # type: ignore[attr-defined]  # the law's memory, carried to the run's output
     return res
 
 
@@ -199,13 +216,37 @@ def default_tick(p: model.CartParameters, kp: float) -> float:
     oscillate at omega_n = sqrt(|m (a+b)| kp / B). The tick scales as 1/sqrt(kp), like every time
     of the kp-rescaling symmetry, so a waypoint mission flown at another gain traverses the same
     path (the gain-to-speed law of :mod:`headway.navigation.speed` holds exactly).
+
+    Parameters
+    ----------
+    p : CartParameters
+    kp : float
+        The law's gain (L/(T^2 rad)).
+
+    Returns
+    -------
+    float
+        The tick (T); 1 when the mass does not turn the cart (``m (a+b) kp = 0``).
     """
     k = abs(p.m * (p.a + p.b)) * abs(kp) / p.B
     return 2.0 * math.pi / math.sqrt(k) / 40.0 if k > 0 else 1.0
 
 
 def initial_heading_setpoint(init: CartInitial, control: Waypoints) -> float:
-    """The line-of-sight heading at the start (rad): the setpoint of the start from rest."""
+    """The line-of-sight heading at the start (rad): the setpoint of the start from rest.
+
+    Parameters
+    ----------
+    init : CartInitial
+        The start (position and heading).
+    control : Waypoints
+        The law, its guidance's first leg starting where it should.
+
+    Returns
+    -------
+    float
+        Desired heading (rad, on the branch nearest ``init.theta``).
+    """
     return control.guidance(0, init.x, init.y, init.theta).theta_desired
 
 
@@ -213,8 +254,18 @@ def initial_heading_setpoint(init: CartInitial, control: Waypoints) -> float:
 class JudiciousOffset:
     """Outcome of the judicious-offset search.
 
-    ``value`` is c(0); ``horizons`` and ``values`` the successive horizons T and roots found;
-    ``converged`` whether the last two roots agree within ``tol``.
+    Parameters
+    ----------
+    value : float
+        The judicious c(0) (L).
+    horizons : tuple of float
+        The successive horizons T (T).
+    values : tuple of float
+        The root found at each (L).
+    converged : bool
+        Whether the last two roots agree within ``tol``.
+    tol : float
+        The tolerance asked for (L).
     """
 
     value: float
@@ -268,6 +319,11 @@ def judicious_offset(
         Give up (``converged = False``) past this horizon.
     integrator : {"dense", "stepping"}
         The method of :func:`~headway.simulation.integrate.integrate_segments` for the runs.
+
+    Returns
+    -------
+    JudiciousOffset
+        ``RuntimeError`` when no root is bracketed at any horizon.
     """
     if not isinstance(control, Proportional):
         raise ValueError("the judicious offset is defined for the proportional law only")
@@ -296,14 +352,15 @@ def judicious_offset(
             w *= 2.0
         return None
 
-    horizons, values = [], []
+    horizons: list[float] = []
+    values: list[float] = []
     while T <= max_horizon:
         br = bracket(values[-1] if values else guess, T)
         if br is None:
             # not settled yet at this horizon (c'(T) still dominated by the oscillation)
             T *= 2
             continue
-        root = brentq(lambda c: f(c, T), *br, xtol=tol / 100, rtol=1e-12)
+        root = brentq(lambda c: f(c, T), *br, xtol=tol / 100, rtol=1e-12)  # noqa: B023 - solved before T changes
         horizons.append(T)
         values.append(root)
         if len(values) >= 2 and abs(values[-1] - values[-2]) < tol:
@@ -334,8 +391,8 @@ def simulate_cart(
         Physical parameters (a, b, M, J, m).
     initial : CartInitial
         Initial position, heading, velocities and mass offset (``c = "auto"``: judicious offset).
-    control : Proportional, PID, Prescribed or NoControl
-        The law driving the mass (see :mod:`headway.control.laws`).
+    control : Proportional, PID, Gait, Waypoints, Steering, Prescribed or NoControl
+        The law driving the mass (see :mod:`headway.control.laws`, :mod:`headway.control.steering`).
     numerics : CartNumerics, optional
         Run length, output sampling, tolerances, divergence limit.
     progress : callable, optional
@@ -349,12 +406,29 @@ def simulate_cart(
         time, the reference; such a stop at the first output time beyond the limit). Both solve
         to the same tolerances.
 
-    Output variables (on ``t``): ``x``, ``y``, ``theta``, ``theta_desired``, ``kp``, ``u`` (forward
-    speed of the cart's centre of mass), ``omega`` (theta'), ``c``, ``c_dot``, ``p1``, ``p2``,
-    ``speed`` (speed of the cart's centre of mass, sqrt(u^2 + a^2 omega^2)), ``energy``,
-    ``constraint_residual``, ``lateral_momentum``. Attributes: ``status``, ``c0`` (the initial
-    offset used), every parameter and the numerics, ``integrator`` and ``n_rhs`` (right-hand-side
-    calls of the run, the judicious-offset search not counted).
+    Returns
+    -------
+    Result
+        Output variables (on ``t``): ``x``, ``y``, ``theta``, ``theta_desired``, ``kp``, ``u``
+        (forward speed of the cart's centre of mass), ``omega`` (theta'), ``c``, ``c_dot``, ``p1``,
+        ``p2``, ``speed`` (speed of the cart's centre of mass, sqrt(u^2 + a^2 omega^2)),
+        ``energy``, ``constraint_residual``, ``lateral_momentum``, and the law's own (the waypoint
+        law's ``waypoint_index``, ``cross_track_error``, ...). Attributes: ``status``, ``c0`` (the
+        initial offset used), every parameter and the numerics, ``integrator`` and ``n_rhs``
+        (right-hand-side calls of the run, the judicious-offset search not counted).
+
+    Examples
+    --------
+    The paper's cart, heading pi/2 at 0.1 L/T, steered to 1.4 rad for five time units:
+
+    >>> from headway import CartInitial, CartNumerics, CartParameters, Proportional, simulate_cart
+    >>> cart = CartParameters(a=3.0, b=2.0, M=1.0, J=4.0, m=0.5)
+    >>> result = simulate_cart(cart, CartInitial(theta=1.5707963267948966, u=0.1),
+    ...                        Proportional(kp=0.25, heading=1.4), CartNumerics(t_final=5.0, output_dt=1.0))
+    >>> result.status, result["t"].tolist()
+    ('completed', [0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> round(result.final("theta"), 2), round(result.final("c"), 2)   # turning right, mass moved left
+    (1.52, 0.51)
     """
     if integrator not in METHODS:
         raise ValueError(f"integrator must be one of {METHODS}, not {integrator!r}")
@@ -368,7 +442,7 @@ def simulate_cart(
     if initial.c == "auto":
         if isinstance(control, Waypoints):
             # judicious for the first leg: the start from rest is a step onto its heading
-            start = Proportional(control.kp, initial_heading_setpoint(initial, control), control.sign)
+            start = Proportional(control.kp, as_schedule(initial_heading_setpoint(initial, control), "heading"), control.sign)
         elif isinstance(control, Proportional):
             start = control
         else:
@@ -408,6 +482,7 @@ def simulate_cart(
         attrs["heading_error_max"] = control.heading_error_max
     if isinstance(control, Waypoints):
         g = control.guidance
+        assert g.start is not None  # simulate_cart started the first leg at the initial position
         attrs.update(kp_schedule=control.kp.to_pairs(), kp_sign=control.sign, waypoints=[list(w) for w in g.waypoints],
                      acceptance_radius=g.acceptance_radius, lookahead=g.lookahead, tick=control.tick,
                      waypoint_start=list(g.start),
@@ -456,6 +531,15 @@ def cart_checkpoint(result: Result) -> CartCheckpoint:
     """The checkpoint a cart run's last sample is (its samples hold the whole state).
 
     Raises ``ValueError`` for a run without samples.
+
+    Parameters
+    ----------
+    result : Result
+        A cart run (or one read back from its file).
+
+    Returns
+    -------
+    CartCheckpoint
     """
     s = result.series
     if not len(result.t):
@@ -478,8 +562,28 @@ def continue_cart(params: model.CartParameters, checkpoint: CartCheckpoint, cont
     checkpoint itself, which for an interrupted run may lie between them); gain and setpoint steps
     and controller ticks after it are boundaries as in the run from 0, and the waypoint law goes on
     with the waypoint and heading it held. The continued run agrees with the unsplit one to the
-    integrator's tolerance (its steps restart at the checkpoint). Returns the continuation alone,
-    with ``attrs["t_start"]``; :func:`~headway.simulation.continuation.join` makes the whole run.
+    integrator's tolerance (its steps restart at the checkpoint). The steering law's runs cannot
+    be continued (``ValueError``).
+
+    Parameters
+    ----------
+    params : CartParameters
+    checkpoint : CartCheckpoint
+        Where to go on from (:func:`cart_checkpoint`).
+    control : Proportional, PID, Gait, Waypoints, Prescribed or NoControl
+        The run's law.
+    numerics : CartNumerics
+        The run's numerics, with the new ``t_final`` (after ``checkpoint.t``).
+    progress : callable, optional
+        ``progress(t, t_final)``, as for :func:`simulate_cart`.
+    integrator : {"dense", "stepping"}
+        As for :func:`simulate_cart`.
+
+    Returns
+    -------
+    Result
+        The continuation alone, with ``attrs["t_start"]``;
+        :func:`~headway.simulation.continuation.join` makes the whole run.
     """
     num = numerics
     t0 = float(checkpoint.t)
@@ -516,7 +620,7 @@ def continue_cart(params: model.CartParameters, checkpoint: CartCheckpoint, cont
     return Result("cart", res.t, series, attrs, stop=stop)
 
 
-def _series(p: model.CartParameters, control, t, y, ctl: Controller | None = None) -> dict[str, np.ndarray]:
+def _series(p: model.CartParameters, control, t, y, ctl: Any = None) -> dict[str, np.ndarray]:
     x, yy, th, p1, p2, c, cd = (y[:, i].copy() for i in range(7))
     extra = {"heading_error_integral": y[:, 7].copy()} if control.n_states else {}
     if isinstance(control, Prescribed):
@@ -574,9 +678,25 @@ def simulate_cart_unreduced(
     State ``(x, y, theta, x', y', theta', c, c')`` with the accelerations and the multiplier from
     :func:`headway.models.cart_symbolic.unreduced_accelerations` (the constraint enters only
     through its time derivative, so its residual measures drift). Meant for verification: it is
-    slower than :func:`simulate_cart` and has no divergence handling. Returns the arrays ``t``,
-    ``x``, ``y``, ``theta``, ``u``, ``omega``, ``c``, ``c_dot`` and
-    ``constraint_residual``.
+    slower than :func:`simulate_cart` and has no divergence handling. Needs sympy.
+
+    Parameters
+    ----------
+    params : CartParameters
+    initial : CartInitial
+        The start (``c`` a number, not ``"auto"``).
+    control : Proportional, Prescribed or NoControl
+        The law (no law with a state of its own).
+    t_out : array_like
+        Output times (T), increasing, from the start.
+    rtol, atol : float
+        DOP853 tolerances.
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        ``t``, ``x``, ``y``, ``theta``, ``u``, ``omega``, ``c``, ``c_dot`` and
+        ``constraint_residual``, as in :func:`simulate_cart`.
     """
     try:
         from ..models.cart_symbolic import numeric

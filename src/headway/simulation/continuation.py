@@ -25,6 +25,18 @@ def join(before: Result, after: Result) -> Result:
     final wake, the checkpoint and the stop are the continuation's. Attributes: ``before``'s (its
     initial conditions), updated with the continuation's numerics, status and wall time (summed);
     ``resumed_at`` lists the times the run was continued at.
+
+    Parameters
+    ----------
+    before : Result
+        The earlier run.
+    after : Result
+        Its continuation (same vehicle, ``ValueError`` otherwise).
+
+    Returns
+    -------
+    Result
+        The whole run.
     """
     if before.kind != after.kind:
         raise ValueError(f"cannot join a {before.kind} run and a {after.kind} run")
@@ -64,7 +76,7 @@ def _join_wake(a: dict, b: dict, t0: float) -> dict:
     keep = ta < t0 - 1e-12
     ids_a, ids_b = a["wake_vortex_id"][1], b["wake_vortex_id"][1]
     ids = np.union1d(ids_a, ids_b).astype(np.int64)
-    out = {"t_wake": (("t_wake",), np.concatenate([ta[keep], tb]))}
+    out: dict[str, tuple[tuple[str, ...], np.ndarray]] = {"t_wake": (("t_wake",), np.concatenate([ta[keep], tb]))}
     ia, ib = np.searchsorted(ids, ids_a), np.searchsorted(ids, ids_b)
     for k in _WAKE_2D:
         va, vb = a[k][1][keep], b[k][1]
@@ -79,10 +91,10 @@ def _join_wake(a: dict, b: dict, t0: float) -> dict:
         shed_id = np.concatenate([a["shed_id"][1], b["shed_id"][1]])
         shed_t = np.concatenate([a["shed_t"][1], b["shed_t"][1]])
         order = np.argsort(shed_id)
-        k = np.clip(np.searchsorted(shed_id[order], ids), 0, max(shed_id.size - 1, 0))
+        at = np.clip(np.searchsorted(shed_id[order], ids), 0, max(shed_id.size - 1, 0))
         if shed_id.size:
-            found = shed_id[order][k] == ids
-            birth[found] = shed_t[order][k][found]
+            found = shed_id[order][at] == ids
+            birth[found] = shed_t[order][at][found]
     out["wake_vortex_id"] = (("vortex_slot",), ids)
     out["wake_birth_t"] = (("vortex_slot",), birth)
     return out

@@ -43,10 +43,20 @@ PROVENANCE_ATTRS = ("source", "history", "git_revision") + tuple(f"{p}_version" 
 def describe(ds, variables: Mapping[str, tuple[str, str]], fill_values: Mapping[str, int] | None = None):
     """Set ``long_name`` and ``units`` on each variable of ``ds`` that ``variables`` names.
 
-    ``variables`` maps a name to ``(long_name, units)``; ``t`` falls back to :data:`TIME`.
-    ``fill_values`` maps the name of an integer array to the value that pads it where it holds
-    nothing: written as the CF ``_FillValue``, so that readers see those entries masked.
-    Returns ``ds`` (changed in place).
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset, changed in place.
+    variables : mapping of str -> (str, str)
+        ``name -> (long_name, units)``; ``t`` falls back to :data:`TIME`.
+    fill_values : mapping of str -> int, optional
+        The name of an integer array -> the value that pads it where it holds nothing: written as
+        the CF ``_FillValue``, so that readers see those entries masked.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``ds`` itself.
     """
     table = {"t": TIME, **variables}
     fills = fill_values or {}
@@ -63,7 +73,19 @@ def compressed(ds, level: int = 4):
     """``ds`` with zlib compression (and byte shuffling) set on every array variable, for writing.
 
     Padded arrays (the wake history is mostly fill before a vortex is born and after it is
-    removed) shrink several-fold; scalars are left alone. Returns ``ds`` (changed in place).
+    removed) shrink several-fold; scalars are left alone.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset, its variables' encodings changed in place.
+    level : int
+        zlib compression level (0-9).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``ds`` itself.
     """
     for var in ds.variables.values():
         if var.ndim and var.size:
@@ -74,10 +96,18 @@ def compressed(ds, level: int = 4):
 def provenance(previous: Mapping | None = None) -> dict:
     """Global attributes of a file written now: ``Conventions``, ``source``, versions, ``history``.
 
-    ``previous`` are the attributes of the data being written: when they already hold a
-    ``source`` (a result read back from a file), their versions and git revision are kept, since
-    they describe the code that computed the arrays, and the new ``history`` line is appended
-    to theirs (the CF convention).
+    Parameters
+    ----------
+    previous : mapping, optional
+        The attributes of the data being written: when they already hold a ``source`` (a result
+        read back from a file), their versions and git revision are kept, since they describe the
+        code that computed the arrays, and the new ``history`` line is appended to theirs (the CF
+        convention).
+
+    Returns
+    -------
+    dict
+        The attributes :data:`PROVENANCE_ATTRS` (those known) and ``Conventions``.
     """
     previous = dict(previous or {})
     stamp = datetime.now(timezone.utc).isoformat(timespec="seconds")
@@ -144,6 +174,18 @@ def atomic_write(path, writer) -> Path:
     Nothing is left behind on failure: the temporary file lives in the target folder and is
     removed if the writer raises. The file gets the mode the umask allows (:func:`file_mode`),
     as if it had been created by ``open``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (its folder is created if missing).
+    writer : callable
+        ``writer(tmp_path)`` writes the whole file at ``tmp_path`` (a str).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

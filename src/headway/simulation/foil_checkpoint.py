@@ -62,6 +62,11 @@ class FoilCheckpoint:
         now and the speed measured at the last tick (L/T); NaN without the loop.
     speed_history : tuple of (t, x, y)
         The speed loop's tick positions over its last window (T, L, L).
+
+    Attributes
+    ----------
+    t : float
+        Time of the sample, ``state.t`` (T).
     """
 
     state: FoilState
@@ -138,7 +143,17 @@ _INTS = ("waypoint_index", "waypoint_done", "n_amalgamated")
 
 
 def checkpoint_variables(cp: FoilCheckpoint) -> dict:
-    """The checkpoint as file variables ``{name: (dims, array)}`` (:data:`CHECKPOINT_VARIABLES`)."""
+    """The checkpoint as file variables ``{name: (dims, array)}`` (:data:`CHECKPOINT_VARIABLES`).
+
+    Parameters
+    ----------
+    cp : FoilCheckpoint
+
+    Returns
+    -------
+    dict of str -> (tuple of str, numpy.ndarray)
+        Scalars (dims ``()``) and the wake's arrays on ``state_vortex``.
+    """
     st = cp.state
     out = {
         "state_t": (st.t, float), "state_origin_x": (complex(st.x0).real, float),
@@ -154,7 +169,8 @@ def checkpoint_variables(cp: FoilCheckpoint) -> dict:
     }
     for k in _SCALARS:
         out["state_" + k] = (getattr(cp, k), np.int64 if k in _INTS else float)
-    variables = {k: ((), np.asarray(v, dtype=dt)) for k, (v, dt) in out.items()}
+    variables: dict[str, tuple[tuple[str, ...], np.ndarray]] = {k: ((), np.asarray(v, dtype=dt))
+                                                                for k, (v, dt) in out.items()}
     sigma = np.asarray(st.sigma, dtype=complex)
     variables.update(
         state_sigma_real=(("state_vortex",), sigma.real.copy()),
@@ -171,14 +187,33 @@ def checkpoint_variables(cp: FoilCheckpoint) -> dict:
 
 
 def has_checkpoint(ds) -> bool:
-    """Whether a dataset holds a foil checkpoint (every variable of :data:`CHECKPOINT_VARIABLES`)."""
+    """Whether a dataset holds a foil checkpoint (every variable of :data:`CHECKPOINT_VARIABLES`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    bool
+    """
     return all(k in ds.variables for k in CHECKPOINT_VARIABLES)
 
 
 def checkpoint_from_dataset(ds) -> FoilCheckpoint:
-    """The checkpoint a foil file holds (``ds``: an :class:`xarray.Dataset` or a mapping of arrays).
+    """The checkpoint a foil file holds.
 
     Raises ``ValueError`` naming the first variable missing.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A foil run's dataset (read from its file); what is read of it is ``ds.variables`` and
+        ``ds[name].values``.
+
+    Returns
+    -------
+    FoilCheckpoint
     """
     for k in CHECKPOINT_VARIABLES:
         if k not in ds.variables:

@@ -195,7 +195,23 @@ def _stop_if_requested(t, y) -> int:
 
 
 def output_times(t_final: float, output_dt: float, t0: float = 0.0) -> np.ndarray:
-    """Every multiple of ``output_dt`` from ``t0`` up to ``t_final``, and ``t_final`` itself."""
+    """Every multiple of ``output_dt`` from ``t0`` up to ``t_final``, and ``t_final`` itself.
+
+    Parameters
+    ----------
+    t_final : float
+        End time (T).
+    output_dt : float
+        Sampling interval (T), > 0.
+    t0 : float
+        First time (T).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``t0 + k output_dt`` for ``k = 0, 1, ...`` up to ``t_final`` (to round-off), then ``t_final``
+        unless it is the last of them.
+    """
     n = int(math.floor((t_final - t0) / output_dt * (1 + 1e-12)))
     t = t0 + output_dt * np.arange(n + 1)
     if t[-1] < t_final - 1e-9 * max(1.0, abs(t_final)):
@@ -209,9 +225,26 @@ def output_times(t_final: float, output_dt: float, t0: float = 0.0) -> np.ndarra
 class Integration:
     """Samples of one integration: ``y[i]`` is the state at ``t[i]``; ``stop`` says why it ended.
 
-    ``n_rhs`` counts the right-hand-side calls, ``n_steps`` the steps tried (accepted and
-    rejected; 0 for the ``"stepping"`` method, whose steps scipy does not report), ``segments``
-    the internal boundaries.
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (T), shape ``(k,)``.
+    y : numpy.ndarray
+        States at those times, shape ``(k, n)``.
+    stop : Stop
+        Why the integration ended.
+    n_rhs : int
+        Right-hand-side calls.
+    segments : list of float
+        The internal boundaries (T).
+    n_steps : int
+        Steps tried, accepted and rejected (0 for the ``"stepping"`` method, whose steps scipy
+        does not report).
+
+    Attributes
+    ----------
+    status : str
+        ``stop.status``: ``"completed"``, ``"diverged"`` or ``"interrupted"``.
     """
 
     t: np.ndarray
@@ -305,10 +338,10 @@ def integrate_segments(
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
     t_out = np.asarray(t_out, dtype=float)
     t0, t1 = float(t_out[0]), float(t_out[-1])
-    bounds = {t for t in events if t0 < t < t1}
+    inside = {t for t in events if t0 < t < t1}
     if chunk:
-        bounds |= {float(t) for t in np.arange(t0 + chunk, t1, chunk)}
-    bounds = sorted(bounds)
+        inside |= {float(t) for t in np.arange(t0 + chunk, t1, chunk)}
+    bounds = sorted(inside)
     edges = [t0, *bounds, t1]
 
     ys = np.full((len(t_out), len(y0)), np.nan)

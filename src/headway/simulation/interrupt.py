@@ -30,7 +30,13 @@ _depth = 0  # nesting of catching_interrupts (only the outermost installs handle
 
 
 class Interrupted(Exception):
-    """Raised where work stopped by a signal has no partial result to return (see :func:`check`)."""
+    """Raised where work stopped by a signal has no partial result to return (see :func:`check`).
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number, kept as the attribute ``signum``.
+    """
 
     def __init__(self, signum: int):
         super().__init__(f"interrupted by {signal_name(signum)}")
@@ -54,12 +60,33 @@ def check() -> None:
 
 
 def exit_status(signum: int) -> int:
-    """The shell's exit status of a command ended by ``signum``: 128 + its number (130, 143)."""
+    """The shell's exit status of a command ended by ``signum``: 128 + its number (130, 143).
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number.
+
+    Returns
+    -------
+    int
+    """
     return 128 + int(signum)
 
 
 def signal_name(signum: int) -> str:
-    """``"SIGINT"``, ``"SIGTERM"``, ... for a signal number."""
+    """``"SIGINT"``, ``"SIGTERM"``, ... for a signal number.
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number.
+
+    Returns
+    -------
+    str
+        Its name, or ``"signal N"`` for a number that names none.
+    """
     try:
         return signal.Signals(signum).name
     except ValueError:
@@ -73,7 +100,19 @@ def catching_interrupts(signals=(signal.SIGINT, signal.SIGTERM), notice: str | N
     A second signal restores the default dispositions and raises :class:`KeyboardInterrupt`.
     ``notice`` is written to stderr when the first signal arrives (the stop may take a moment).
     The previous handlers are restored, and the flags cleared, when the block ends. Handlers can
-    only be installed in the main thread: elsewhere the block runs with nothing installed.
+    only be installed in the main thread: elsewhere the block runs with nothing installed. Nested
+    blocks keep the outer block's handlers and flags.
+
+    Parameters
+    ----------
+    signals : tuple of int
+        The signals caught.
+    notice : str, optional
+        Written to stderr when the first signal arrives (the stop may take a moment).
+
+    Yields
+    ------
+    None
     """
     global _received, _aborted, _depth
     if threading.current_thread() is not threading.main_thread():

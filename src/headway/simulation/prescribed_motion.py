@@ -212,16 +212,49 @@ class Sinusoid:
         return self.amplitude != 0.0 and self.frequency != 0.0
 
     def value(self, t: float) -> float:
-        """``q(t)``."""
+        """``q(t)``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            In the coordinate's unit.
+        """
         return self.offset + self.rate * t + self.amplitude * math.sin(2 * math.pi * self.frequency * t + self.phase)
 
     def derivative(self, t: float) -> float:
-        """``dq/dt``."""
+        """``dq/dt``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            In the coordinate's unit per T.
+        """
         w = 2 * math.pi * self.frequency
         return self.rate + self.amplitude * w * math.cos(w * t + self.phase)
 
     def second_derivative(self, t: float) -> float:
-        """``d^2 q/dt^2``."""
+        """``d^2 q/dt^2``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        float
+            In the coordinate's unit per T^2.
+        """
         w = 2 * math.pi * self.frequency
         return -self.amplitude * w * w * math.sin(w * t + self.phase)
 
@@ -245,6 +278,9 @@ def _sinusoid(value, name: str) -> Sinusoid:
 class FoilMotion:
     """The prescribed motion of the foil: its pivot's lab path, its heading and its camber.
 
+    A number (a constant) or a dict of the :class:`Sinusoid` fields is accepted for each
+    coordinate.
+
     Parameters
     ----------
     surge, heave : Sinusoid
@@ -260,9 +296,7 @@ class FoilMotion:
     pivot : complex
         Body-frame point ``Z_p`` that follows ``(surge, heave)`` and about which the body pitches
         and the moment is taken (L; default the body origin ``Z = 0``, near mid-chord for the
-        default foil).
-
-    A number or a dict of the fields is accepted for each coordinate.
+        default foil); a pair ``[X, Y]`` is accepted.
     """
 
     surge: Sinusoid = Sinusoid()
@@ -284,7 +318,18 @@ class FoilMotion:
     name = LAW_NAME
 
     def kinematics(self, t: float) -> Kinematics:
-        """The body's configuration, rates and accelerations at ``t``."""
+        """The body's configuration, rates and accelerations at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (T).
+
+        Returns
+        -------
+        Kinematics
+            Of the body, with the pivot at the prescribed lab point.
+        """
         s, h, p, c = self.surge, self.heave, self.pitch, self.camber
         return Kinematics.of_point(
             t, complex(s.value(t), h.value(t)), complex(s.derivative(t), h.derivative(t)),
@@ -315,7 +360,7 @@ class FoilMotion:
 
     def as_attrs(self) -> dict:
         """The motion as flat attributes (``motion_surge_rate``, ..., ``motion_pivot``)."""
-        out = {}
+        out: dict[str, float | list[float]] = {}
         for name in ("surge", "heave", "pitch", "camber"):
             c = getattr(self, name)
             for f in fields(c):
@@ -390,7 +435,7 @@ def simulate_prescribed_motion(foil: FoilParameters | None = None, motion: FoilM
 class _MotionRun:
     """One run: the RK stepper of the vortices, the events and the recorder."""
 
-    def __init__(self, foil, motion, shedding, num, progress, integrate):
+    def __init__(self, foil, motion, shedding, num, progress, integrate) -> None:
         self.wall0 = time.perf_counter()
         self.foil, self.motion, self.shedding, self.num, self.progress = foil, motion, shedding, num, progress
         self.n_steps, self.interval, self.m_shed, self.q_out, self.wake_dt, self.q_wake, self.q_amal = (
@@ -403,8 +448,8 @@ class _MotionRun:
                                                                    camber=kin0.camber), kin0)
         self.direction = motion.direction
         self.integrate = integrate
-        self.rec = {name: [] for name in DIAGNOSTIC_VARIABLES + MOTION_VARIABLES
-                    + (INTEGRAL_VARIABLES if integrate else ())}
+        self.rec: dict[str, list[float]] = {name: [] for name in DIAGNOSTIC_VARIABLES + MOTION_VARIABLES
+                                            + (INTEGRAL_VARIABLES if integrate else ())}
         self.t_rec: list[float] = []
         self.wake_t: list[float] = []
         self.wake: list[tuple] = []

@@ -43,7 +43,7 @@ _STOP_TEXT = {
 class Stop:
     """Why a run ended, as a structured value: rendered to text only at the edge (:meth:`text`).
 
-    Attributes
+    Parameters
     ----------
     code : str
         ``"end"`` (``t_final`` reached), ``"mission_complete"``, ``"time_limit"`` (a waypoint run
@@ -87,7 +87,17 @@ class Stop:
         return template.format(**{f.name: getattr(self, f.name) for f in fields(self)})
 
     def rescaled(self, factor: float) -> "Stop":
-        """The stop of the same run with time stretched by ``factor`` (speeds divided by it)."""
+        """The stop of the same run with time stretched by ``factor`` (speeds divided by it).
+
+        Parameters
+        ----------
+        factor : float
+            ``t -> factor t`` (the time-rescaling symmetry).
+
+        Returns
+        -------
+        Stop
+        """
         speed_like = self.code == "max_speed"
         return replace(self, t=self.t * factor, value=self.value / factor if speed_like else self.value,
                        limit=self.limit / factor if speed_like else self.limit)
@@ -152,10 +162,10 @@ def _brief(v: Any) -> str:
 class Result:
     """One run's output.
 
-    Attributes
+    Parameters
     ----------
     kind : str
-        ``"cart"`` or ``"foil"``.
+        The vehicle (``"cart"``, ``"foil"``: :mod:`headway.registry`).
     t : ndarray
         Output times (model time units), increasing.
     series : dict of str -> ndarray
@@ -176,6 +186,30 @@ class Result:
         What the run needs to go on from its last sample (the state and the run's memory, e.g. a
         :class:`~headway.simulation.foil_checkpoint.FoilCheckpoint`); a foil file holds it as
         its ``state_*`` variables.
+
+    Attributes
+    ----------
+    completed : bool
+        ``status == "completed"``.
+
+    Notes
+    -----
+    ``result[name]`` is the array ``name``: ``t``, a series or an extra array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from headway import Result
+    >>> t = np.array([0.0, 1.0, 2.0])
+    >>> result = Result("cart", t, {"theta": np.array([0.0, 0.1, 0.2]), "speed": np.array([1.0, 1.0, np.nan])},
+    ...                 attrs={"law": "none"})
+    >>> result.completed, float(result["theta"][-1]), result.final("speed")   # the last finite sample
+    (True, 0.2, 1.0)
+    >>> ds = result.to_xarray()                        # with units, long names and provenance
+    >>> ds["theta"].attrs["units"], ds.attrs["law"]
+    ('rad', 'none')
+    >>> Result.from_xarray(ds).final("theta")
+    0.2
     """
 
     kind: str
@@ -283,7 +317,18 @@ class Result:
 
     def to_netcdf(self, path) -> Path:
         """Write the dataset to ``path`` atomically (a temporary file renamed on success), its arrays
-        compressed (zlib)."""
+        compressed (zlib).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The netCDF file (HDF5, written with h5netcdf).
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         ds = compressed(self.to_xarray())
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
@@ -296,6 +341,15 @@ class Result:
         stays a pair), less those of the file itself (``kind``, ``reason``, ``stop``, ``title``,
         ``Conventions``, ``units_note``, ``json_attributes``); the provenance stays, so a result
         written again keeps its versions and extends its ``history``.
+
+        Parameters
+        ----------
+        ds : xarray.Dataset
+            A dataset of :meth:`to_xarray` (or read from a run's file).
+
+        Returns
+        -------
+        Result
         """
         if "json_attributes" in ds.attrs:
             json_names = set(str(ds.attrs["json_attributes"]).split())
@@ -324,20 +378,54 @@ class Result:
 
     @classmethod
     def from_netcdf(cls, path) -> "Result":
-        """Read a run's file written by :meth:`to_netcdf` (see :meth:`from_xarray`)."""
+        """Read a run's file written by :meth:`to_netcdf` (see :meth:`from_xarray`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file.
+
+        Returns
+        -------
+        Result
+        """
         import xarray as xr
 
         with xr.open_dataset(path, engine="h5netcdf") as ds:
             return cls.from_xarray(ds.load())
 
     def plot(self, ax=None, **kwargs):
-        """Plot the run: heading, speed and the internal degree of freedom against time."""
+        """Plot the run: heading, speed and the internal degree of freedom against time.
+
+        Parameters
+        ----------
+        ax : sequence of matplotlib Axes, optional
+            One per panel of the vehicle (:attr:`headway.registry.Vehicle.panels`); a new figure if
+            not given.
+        **kwargs
+            Passed to :func:`headway.plotting.timeseries.plot_result` (``label``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from ..plotting.timeseries import plot_result
 
         return plot_result(self, ax=ax, **kwargs)
 
     def final(self, name: str) -> float:
-        """The last finite sample of a time series."""
+        """The last finite sample of a time series.
+
+        Parameters
+        ----------
+        name : str
+            A series (not ``t`` nor an extra array).
+
+        Returns
+        -------
+        float
+            NaN when no sample is finite.
+        """
         v = np.asarray(self.series[name], dtype=float)
         ok = np.isfinite(v)
         return float(v[ok][-1]) if ok.any() else math.nan

@@ -40,6 +40,12 @@ def wake_arrays(model, state, wake_t, wake, shed_log, removed_log, first_id: int
         The vortices removed or merged (``t``, ``gamma``, ``id``).
     first_id : int
         Birth index of the first vortex this run released (``n_shed`` of its initial state).
+
+    Returns
+    -------
+    dict of str -> (tuple of str, numpy.ndarray)
+        The final wake, the wake history (with ``wake_vortex_id``, ``wake_birth_t``), the release
+        and removal logs (module docstring).
     """
     z_final = lab_vortex_positions(model, state)
     slot_ids = np.unique(np.concatenate([np.asarray(w[2], dtype=np.int64) for w in wake]

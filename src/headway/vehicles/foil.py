@@ -9,11 +9,11 @@ from __future__ import annotations
 from ..io.common import with_constant_gain
 from ..io.foil_motion_scenario import parse_foil_or_motion, run_prescribed_motion
 from ..registry import Vehicle, register
+from ..simulation.continuation import join
 from ..simulation.foil import rescale_time, simulate_foil
+from ..simulation.foil_checkpoint import CHECKPOINT_VARIABLES, checkpoint_from_dataset
 from ..simulation.prescribed_motion import VARIABLE_UNITS as MOTION_VARIABLE_UNITS
 from ..simulation.prescribed_motion import FoilMotion
-from ..simulation.continuation import join
-from ..simulation.foil_checkpoint import CHECKPOINT_VARIABLES, checkpoint_from_dataset
 from ..simulation.result import Result
 
 __all__ = ["FOIL", "VARIABLES", "UNITS_NOTE"]

@@ -207,7 +207,7 @@ def far_cells(z, centre: complex, distance: float, ratio: float):
 class AmalgamationJump(NamedTuple):
     """Change of the vortices' impulse by an amalgamation and the body-velocity jump it implies.
 
-    Attributes
+    Parameters
     ----------
     dP : complex
         Change of ``sum Gamma_k p_k`` (vortex + image + bound sheet), lab axes
@@ -229,7 +229,7 @@ class AmalgamationJump(NamedTuple):
 class AmalgamationReport(NamedTuple):
     """What one application did.
 
-    Attributes
+    Parameters
     ----------
     n_before, n_after : int
         Vortices before and after.
@@ -239,6 +239,11 @@ class AmalgamationReport(NamedTuple):
         Vortices that took part in a replacement.
     n_skipped : int
         Clusters left alone because a new vortex would not have been in the fluid.
+
+    Attributes
+    ----------
+    n_gone : int
+        ``n_before - n_after``.
     """
 
     n_before: int
@@ -375,6 +380,11 @@ def vortex_impulse(model: FoilModel, state: FoilState):
     (the term relation (star) subtracts), rotated to lab axes and with the
     angular part moved from ``Z = 0`` to the lab origin.
 
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+
     Returns
     -------
     P : complex
@@ -396,6 +406,12 @@ def amalgamation_jump(model: FoilModel, before: FoilState, after: FoilState) -> 
     ``-M^-1`` times the change of the vortex impulse in body axes, computed as
     the difference of the two velocity solves of relation (star) (the
     camber-rate term is the same on both sides and drops out; 0 is used).
+
+    Parameters
+    ----------
+    model : FoilModel
+    before, after : FoilState
+        The states before and after the amalgamation.
 
     Returns
     -------

@@ -62,14 +62,35 @@ _INV_2PI = 1.0 / (2.0 * math.pi)
 
 
 def has_cores(model) -> bool:
-    """Whether the model's vortices are Gaussian blobs (a viscosity or an initial core set)."""
+    """Whether the model's vortices are Gaussian blobs (a viscosity or an initial core set).
+
+    Parameters
+    ----------
+    model : FoilModel
+
+    Returns
+    -------
+    bool
+    """
     return bool(getattr(model, "viscosity", 0.0) or getattr(model, "core_radius", 0.0))
 
 
 def core_squares(model, t: float, births) -> np.ndarray | None:
     """Circle-plane core parameters ``c_k = (delta_0^2 + 4 nu (t - t_k)) / r_c^2`` at time ``t``.
 
-    ``births`` are the vortices' release times (T). ``None`` when the model has point vortices.
+    Parameters
+    ----------
+    model : FoilModel
+        Its ``viscosity`` (L^2/T), ``core_radius`` (L) and ``r_c`` (L).
+    t : float
+        Time (T).
+    births : (N,) array_like of float
+        The vortices' release times (T).
+
+    Returns
+    -------
+    (N,) ndarray of float or None
+        ``c_k`` (circle-plane length^2, >= 0); ``None`` when the model has point vortices.
     """
     if not has_cores(model):
         return None
@@ -106,7 +127,17 @@ def _pair_dw_serial(sx, sy, gam, c, cut):  # pragma: no cover - compiled
 
 
 def pair_dw_numba(sigma, gamma, core2):
-    """Compiled :func:`pair_dw` (serial, each pair once)."""
+    """Compiled :func:`pair_dw` (serial, each pair once).
+
+    Parameters
+    ----------
+    sigma, gamma, core2
+        As in :func:`pair_dw`.
+
+    Returns
+    -------
+    ndarray of complex, shape (N,)
+    """
     s = np.ascontiguousarray(np.asarray(sigma, dtype=complex))
     re, im = _pair_dw_serial(s.real.copy(), s.imag.copy(), np.asarray(gamma, dtype=float),
                              np.asarray(core2, dtype=float), X_CUT)
@@ -114,7 +145,17 @@ def pair_dw_numba(sigma, gamma, core2):
 
 
 def pair_dw_numpy(sigma, gamma, core2):
-    """Numpy twin of :func:`pair_dw`: the full pair matrix, no cut-off."""
+    """Numpy twin of :func:`pair_dw`: the full pair matrix, no cut-off.
+
+    Parameters
+    ----------
+    sigma, gamma, core2
+        As in :func:`pair_dw`.
+
+    Returns
+    -------
+    ndarray of complex, shape (N,)
+    """
     s = np.asarray(sigma, dtype=complex)
     g = np.asarray(gamma, dtype=float)
     c = np.asarray(core2, dtype=float)
@@ -176,7 +217,17 @@ def _point_dw_serial(tx, ty, sx, sy, gam, c, cut):  # pragma: no cover - compile
 
 
 def point_dw_numba(targets, sigma, gamma, core2):
-    """Compiled :func:`point_dw` (serial)."""
+    """Compiled :func:`point_dw` (serial).
+
+    Parameters
+    ----------
+    targets, sigma, gamma, core2
+        As in :func:`point_dw`.
+
+    Returns
+    -------
+    ndarray of complex, shape (M,)
+    """
     t = np.atleast_1d(np.asarray(targets, dtype=complex))
     s = np.asarray(sigma, dtype=complex)
     re, im = _point_dw_serial(t.real.copy(), t.imag.copy(), s.real.copy(), s.imag.copy(),
@@ -185,7 +236,17 @@ def point_dw_numba(targets, sigma, gamma, core2):
 
 
 def point_dw_numpy(targets, sigma, gamma, core2):
-    """Numpy twin of :func:`point_dw`."""
+    """Numpy twin of :func:`point_dw`.
+
+    Parameters
+    ----------
+    targets, sigma, gamma, core2
+        As in :func:`point_dw`.
+
+    Returns
+    -------
+    ndarray of complex, shape (M,)
+    """
     t = np.atleast_1d(np.asarray(targets, dtype=complex))
     s = np.asarray(sigma, dtype=complex)
     c = np.asarray(core2, dtype=float)
@@ -200,8 +261,19 @@ def point_dw_numpy(targets, sigma, gamma, core2):
 def point_dw(targets, sigma, gamma, core2, *, backend: str = "numba"):
     """Correction to ``dW/dsigma`` at points (not blobs) from the blobs' cores: ``c_k`` alone.
 
-    ``sum_k (i Gamma_k / 2 pi) exp(-|t - sigma_k|^2 / c_k) / (t - sigma_k)`` (L/T); parameters as
-    :func:`pair_dw`, with ``targets`` the circle-plane points.
+    ``sum_k (i Gamma_k / 2 pi) exp(-|t - sigma_k|^2 / c_k) / (t - sigma_k)`` (L/T).
+
+    Parameters
+    ----------
+    targets : complex or (M,) array_like of complex
+        Circle-plane points.
+    sigma, gamma, core2, backend
+        As in :func:`pair_dw`.
+
+    Returns
+    -------
+    ndarray of complex, shape (M,)
+        The correction to ``dW/dsigma = u - i v`` (L/T, circle plane).
     """
     if backend == "numpy":
         return point_dw_numpy(targets, sigma, gamma, core2)
@@ -227,6 +299,17 @@ def core_energy(model, sigma, gamma, core2) -> float:
     """The cores' share of the renormalised energy (M L^2/T^2; module docstring).
 
     ``-(rho/4 pi) sum_{j<k} Gamma_j Gamma_k E1(x_jk) - (rho/8 pi) sum_k Gamma_k^2 log c_k``.
+
+    Parameters
+    ----------
+    model : FoilModel
+        Its density ``rho``.
+    sigma, gamma, core2
+        As in :func:`pair_dw` (every ``c_k > 0``).
+
+    Returns
+    -------
+    float
     """
     s = np.asarray(sigma, dtype=complex)
     g = np.asarray(gamma, dtype=float)
@@ -248,6 +331,18 @@ def viscous_power(model, sigma, gamma, core2) -> float:
     ``sum_k (dc_k/dt) dE/dc_k`` with ``dc_k/dt = 4 nu / r_c^2``: ``-(4 nu / r_c^2) [(rho/8 pi) sum_k
     Gamma_k^2 / c_k + (rho/2 pi) sum_{j<k} Gamma_j Gamma_k exp(-x_jk) / s_jk^2]``, which is
     ``-rho nu int omega^2 dA`` of the Gaussian wake (the images aside).
+
+    Parameters
+    ----------
+    model : FoilModel
+        Its ``viscosity``, ``r_c`` and ``rho``.
+    sigma, gamma, core2
+        As in :func:`pair_dw`.
+
+    Returns
+    -------
+    float
+        0 without a viscosity.
     """
     if not getattr(model, "viscosity", 0.0):
         return 0.0

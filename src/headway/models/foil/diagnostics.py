@@ -40,7 +40,18 @@ DIAGNOSTIC_VARIABLES = (
 
 
 def centroid(model: FoilModel, state: FoilState) -> complex:
-    """Lab position of the foil's centroid (complex, L)."""
+    """Lab position of the foil's centroid (complex, L).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+
+    Returns
+    -------
+    complex
+        ``x + i y`` of the centroid, lab frame (L).
+    """
     return state.x0 + np.exp(1j * state.theta) * model.data(state.camber).centroid
 
 
@@ -49,6 +60,22 @@ def circulation_total(model: FoilModel, state: FoilState, U: complex, Omega: flo
 
     ``Re oint W'(sigma) dsigma`` on ``|sigma| = 1.5 max |sigma_k|`` of the body-motion potential
     and the vortices with their images (the shape-change potential carries no circulation).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    U : complex
+        Velocity of ``Z = 0``, body axes (L/T).
+    Omega : float
+        Angular velocity (1/T).
+    ring_nodes : int
+        Quadrature nodes on the ring.
+
+    Returns
+    -------
+    float
+        The circulation (L^2/T); 0 without vortices.
     """
     if not state.sigma.size:
         return 0.0
@@ -62,9 +89,19 @@ def circulation_total(model: FoilModel, state: FoilState, U: complex, Omega: flo
 def diagnostics(model: FoilModel, state: FoilState, camber_rate: float) -> dict[str, float]:
     """Every physical output variable of ``state`` under the camber rate ``camber_rate`` (L/T).
 
-    Returns a dict keyed by :data:`DIAGNOSTIC_VARIABLES` (units: L, rad, L/T, 1/T, L^2/T for
-    circulations, M L/T and M L^2/T for impulses with the density's mass unit, M L^2/T^2 for the
-    energy).
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (L/T).
+
+    Returns
+    -------
+    dict of str -> float
+        Keyed by :data:`DIAGNOSTIC_VARIABLES` (units: L, rad, L/T, 1/T, L^2/T for circulations,
+        M L/T and M L^2/T for impulses with the density's mass unit, M L^2/T^2 for the energy;
+        ``x, y`` the centroid, lab frame; ``u, v`` the body-axes velocity of ``Z = 0``).
     """
     st = state
     U, Om = body_velocity_of(model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse,

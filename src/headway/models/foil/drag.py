@@ -28,14 +28,35 @@ __all__ = ["chord", "drag_load", "has_drag", "DragLoad"]
 
 
 def has_drag(model: FoilModel) -> bool:
-    """Whether the model has body drag or rotational damping."""
+    """Whether the model has body drag or rotational damping.
+
+    Parameters
+    ----------
+    model : FoilModel
+
+    Returns
+    -------
+    bool
+    """
     return bool(model.drag_coefficient or model.drag_moment_coefficient)
 
 
 def chord(model: FoilModel, camber: float) -> float:
     """Chord of the foil at camber ``s`` (L): the distance from the trailing point to the boundary
     point farthest from it (the diameter for the circle). Computed only for models with drag, and
-    cached: the shape data of the ideal model does not pay for it."""
+    cached: the shape data of the ideal model does not pay for it.
+
+    Parameters
+    ----------
+    model : FoilModel
+    camber : float
+        ``s`` (L).
+
+    Returns
+    -------
+    float
+        The chord ``l`` (L).
+    """
     return _chord(model, float(camber))
 
 
@@ -60,7 +81,7 @@ def _farthest_from_trailing_point(shape, n: int) -> float:
 class DragLoad(NamedTuple):
     """The drag on the body at one instant.
 
-    Attributes
+    Parameters
     ----------
     force : complex
         ``F = dP/dt``, lab frame (M L/T^2).
@@ -80,8 +101,29 @@ class DragLoad(NamedTuple):
 
 def drag_load(model: FoilModel, x0: complex, theta: float, camber: float, U: complex, Omega: float,
               camber_rate: float) -> DragLoad:
-    """The drag on the body at ``x0, theta`` (lab position of ``Z = 0``, heading), camber ``s``,
-    body-axes velocity ``U`` of ``Z = 0``, heading rate ``Omega`` and camber rate ``ds/dt``."""
+    """The drag on the body at one instant.
+
+    Parameters
+    ----------
+    model : FoilModel
+        Its ``drag_coefficient``, ``drag_moment_coefficient`` and ``rho``.
+    x0 : complex
+        Lab position of ``Z = 0`` (L).
+    theta : float
+        Heading (rad, counter-clockwise).
+    camber : float
+        ``s`` (L).
+    U : complex
+        Velocity of ``Z = 0``, body axes (L/T).
+    Omega : float
+        Heading rate (1/T).
+    camber_rate : float
+        ``ds/dt`` (L/T).
+
+    Returns
+    -------
+    DragLoad
+    """
     d = model.data(camber)
     rot = np.exp(1j * theta)
     V = rot * centroid_velocity(model, camber, U, Omega, camber_rate)

@@ -199,6 +199,16 @@ def shape_inertia(model: FoilModel, camber: float) -> float:
     ``C_a = pi rho sum_k k |c_k|^2`` (the Dirichlet integral of the unit shape potential
     ``w_s = sum_k c_k sigma^-k`` over the fluid, in the circle plane), ``C_b = m |dZ_c/ds|^2``
     (the mean-axis body).
+
+    Parameters
+    ----------
+    model : FoilModel
+    camber : float
+        ``s`` (L).
+
+    Returns
+    -------
+    float
     """
     d = model.data(camber)
     c = d.ws_coeffs
@@ -211,7 +221,7 @@ def shape_inertia(model: FoilModel, camber: float) -> float:
 class EnergyParts(NamedTuple):
     """The energy of a state, by part (M L^2/T^2 per unit depth).
 
-    Attributes
+    Parameters
     ----------
     body : float
         Kinetic energy of the mean-axis body, ``V.M_b V/2 + s' B_b.V + C_b s'^2/2``.
@@ -237,6 +247,15 @@ def vortex_energy(model: FoilModel, state: FoilState) -> float:
     (module docstring, part 1).  The share of one vortex alone (with its image) is
     ``(rho Gamma^2 / 4 pi) log((|sigma|^2 - 1) |F'(sigma)|)``, which is ``(rho Gamma^2 / 4 pi)
     log(2 d)`` for a vortex at a distance ``d`` (in the length unit) from a locally flat wall.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+
+    Returns
+    -------
+    float
     """
     s, g = state.sigma, state.gamma
     if s.size == 0:
@@ -292,6 +311,16 @@ def viscous_power(model: FoilModel, state: FoilState) -> float:
 
     ``-rho nu int omega^2 dA`` of the Gaussian wake (:func:`headway.models.foil.cores.viscous_power`);
     0 for point vortices or ``viscosity = 0``. Between events ``dE/dt = shape_power + viscous_power``.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+        Its vortices and their release times.
+
+    Returns
+    -------
+    float
     """
     core2 = vortex_cores(model, state)
     if core2 is None:
@@ -304,6 +333,16 @@ def energy(model: FoilModel, state: FoilState, camber_rate: float = 0.0) -> floa
 
     ``V.M V/2 + s' B.V + C s'^2/2 + E_v`` with ``V`` from relation (star) at the camber rate
     ``camber_rate`` (module docstring, part 1).  Finite at all times.
+
+    Parameters
+    ----------
+    model, state, camber_rate
+        As for :func:`energy_parts`.
+
+    Returns
+    -------
+    float
+        ``EnergyParts.total``.
     """
     return energy_parts(model, state, camber_rate).total
 
@@ -321,6 +360,19 @@ def release_energy_change(model: FoilModel, state_before: FoilState, state_after
     the same on both sides (each vortex's self-energy removed at the model's length unit), so the
     jump changes by ``(rho/4 pi) log(l) (sum Gamma_after^2 - sum Gamma_before^2)`` under a change
     of that unit to ``l``.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state_before, state_after : FoilState
+        The states just before and just after the event.
+    camber_rate : float
+        ``ds/dt`` (L/T) in force at the event.
+
+    Returns
+    -------
+    float
+        The jump (M L^2/T^2).
     """
     return energy(model, state_after, camber_rate) - energy(model, state_before, camber_rate)
 
@@ -330,6 +382,18 @@ def rate_jump_energy_change(model: FoilModel, state: FoilState, rate_before: flo
     setpoint step, start from rest): ``energy(state, after) - energy(state, before)``.
 
     The actuator's impulsive work; :func:`impulsive_shape_work` computes it independently.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    rate_before, rate_after : float
+        ``ds/dt`` just before and after (L/T).
+
+    Returns
+    -------
+    float
+        The jump (M L^2/T^2).
     """
     return energy(model, state, rate_after) - energy(model, state, rate_before)
 
@@ -341,6 +405,18 @@ def impulsive_shape_work(model: FoilModel, state: FoilState, rate_before: float,
     impulse of relation (star), the configuration and the vortices do not jump), by
     ``J = B.dV + C ds'``; its work is ``J (s'_before + s'_after)/2`` (the impulse times the mean
     rate, exact for a kinetic energy quadratic in the rates).  Independent of :func:`energy`.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    rate_before, rate_after : float
+        ``ds/dt`` just before and after (L/T).
+
+    Returns
+    -------
+    float
+        The work (M L^2/T^2).
     """
     d = model.data(state.camber)
     C = shape_inertia(model, state.camber)
@@ -427,6 +503,15 @@ def body_acceleration(model: FoilModel, state: FoilState, camber_rate: float, ca
     circle-plane rates ``sigma_k'`` and the camber; camber derivatives of shape-only quantities
     by sixth-order central differences (step 2e-3: error ~1e-12 relative).
 
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (L/T).
+    camber_acceleration : float
+        ``d2s/dt2`` (L/T^2).
+
     Returns
     -------
     dU : complex
@@ -452,6 +537,28 @@ def feedback_camber_acceleration(model: FoilModel, state: FoilState, camber_rate
     - theta_ref`` the unclipped heading error (rad), ``reference_rate`` the reference's own rate
     (rad/T; 0 for a constant setpoint).  While the camber is held at its limit the rate and its
     derivative are 0: do not call this there.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (L/T) in force.
+    kp : float
+        Proportional gain, sign folded in.
+    ki, kd : float
+        Integral and derivative gains, sign folded in.
+    heading_error : float
+        ``e``, the unclipped heading error (rad).
+    reference_rate : float
+        ``theta_ref'`` (rad/T).
+    clipped : bool
+        The proportional term's error is clipped now (its rate is 0).
+
+    Returns
+    -------
+    float
+        ``s''`` (L/T^2).
     """
     cambers, inv_h = _stencil(model, state.camber)
     k0 = _kinematics(model, state, camber_rate, 0.0, cambers, inv_h)
@@ -470,7 +577,19 @@ def feedback_camber_acceleration(model: FoilModel, state: FoilState, camber_rate
 def boundary_node_count(model: FoilModel, state: FoilState, nodes: int | None = None) -> int:
     """Boundary nodes for the pressure quadrature of ``state``: ``nodes`` if given, else
     ``max(model.nodes, 256)`` raised (to a power of two, at most 2**18) so that the trapezoid error
-    ``~exp(-n min log|sigma_k|)`` of the vortex nearest the body stays at round-off."""
+    ``~exp(-n min log|sigma_k|)`` of the vortex nearest the body stays at round-off.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    nodes : int, optional
+        The count to use.
+
+    Returns
+    -------
+    int
+    """
     if nodes is not None:
         return int(nodes)
     n = max(model.nodes, 256)
@@ -482,7 +601,21 @@ def boundary_node_count(model: FoilModel, state: FoilState, nodes: int | None = 
 
 
 def boundary_nodes(model: FoilModel, d, n: int) -> np.ndarray:
-    """``n`` boundary nodes, placed symmetrically about the cusp pre-image (if any)."""
+    """``n`` boundary nodes, placed symmetrically about the cusp pre-image (if any).
+
+    Parameters
+    ----------
+    model : FoilModel
+    d : ShapeData
+        The shape's data (its ``sigma_T``).
+    n : int
+        Number of nodes.
+
+    Returns
+    -------
+    ndarray of complex, shape (n,)
+        ``sigma_T exp(i (j + 1/2) 2 pi / n)`` (equispaced from ``sigma = 1`` for the circle).
+    """
     j = np.arange(n)
     if model.family == "circle":
         return np.exp(2j * np.pi * j / n)
@@ -490,7 +623,23 @@ def boundary_nodes(model: FoilModel, d, n: int) -> np.ndarray:
 
 
 def vortex_dw_dt(sigma, vs, gamma, dvs):
-    """``sum_k Gamma_k d w_v/dt`` at fixed ``sigma`` (vortices moving at ``dvs`` in the circle plane)."""
+    """``sum_k Gamma_k d w_v/dt`` at fixed ``sigma`` (vortices moving at ``dvs`` in the circle plane).
+
+    Parameters
+    ----------
+    sigma : ndarray of complex
+        Circle-plane points.
+    vs : ndarray of complex, shape (N,)
+        Vortex positions, circle plane.
+    gamma : ndarray, shape (N,)
+        Circulations (L^2/T, counter-clockwise positive).
+    dvs : ndarray of complex, shape (N,)
+        The vortices' circle-plane rates.
+
+    Returns
+    -------
+    ndarray of complex, shape of ``sigma``
+    """
     out = np.zeros(sigma.shape, dtype=complex)
     if vs.size == 0:
         return out
@@ -560,6 +709,21 @@ def boundary_pressure(model: FoilModel, state: FoilState, camber_rate: float, ca
 
     Unsteady Bernoulli, lab frame, zero at infinity (module docstring, part 2); singular at the
     cusp while the Kutta condition is violated.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (L/T).
+    camber_acceleration : float
+        ``d2s/dt2`` (L/T^2).
+    sigma : array_like of complex
+        Boundary points.
+
+    Returns
+    -------
+    ndarray of float, shape of ``sigma``
     """
     return _boundary(model, state, camber_rate, camber_acceleration, sigma=sigma).p
 
@@ -577,6 +741,18 @@ def edge_suction_force(model: FoilModel, state: FoilState, camber_rate: float) -
     ``K = Re(i sigma_T W'(sigma_T))`` is the Kutta functional and ``e`` the outward cusp bisector:
     the force the singular edge flow exerts on the tip (module docstring, part 2); zero when the
     Kutta condition holds.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (L/T).
+
+    Returns
+    -------
+    complex
+        ``F_e``, body axes.
     """
     d = model.data(state.camber)
     if model.family == "circle":
@@ -595,7 +771,7 @@ def edge_suction_force(model: FoilModel, state: FoilState, camber_rate: float) -
 class PowerParts(NamedTuple):
     """The actuator's power and generalised force, by part.
 
-    Attributes
+    Parameters
     ----------
     power : float
         ``P = s' Q`` (M L^2/T^3), positive when the actuator delivers work to body and fluid.
@@ -670,5 +846,15 @@ def shape_power(model: FoilModel, state: FoilState, camber_rate: float, camber_a
     ``P = (ds/dt) (Q_b + Q_p + Q_e)`` from the body's Lagrangian, the boundary pressure (unsteady
     Bernoulli, principal value) and the edge suction (module docstring, part 2); computed without
     :func:`energy`.  Between events ``dE/dt = P``.  See :func:`shape_power_parts`.
+
+    Parameters
+    ----------
+    model, state, camber_rate, camber_acceleration, nodes
+        As for :func:`shape_power_parts`.
+
+    Returns
+    -------
+    float
+        ``PowerParts.power``.
     """
     return shape_power_parts(model, state, camber_rate, camber_acceleration, nodes=nodes).power

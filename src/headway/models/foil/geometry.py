@@ -24,6 +24,7 @@ fixed is the Kelly-lab family (Xiong 2007 thesis eq. 8.2, as cited by the spec).
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -115,23 +116,64 @@ class JoukowskiShape:
 
     # ------------------------------------------------------------------ map
     def zeta(self, sigma):
-        """``zeta = zeta_c + r_c sigma`` (length)."""
+        """``zeta = zeta_c + r_c sigma`` (length).
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Circle-plane points (``|sigma| = 1`` on the body).
+
+        Returns
+        -------
+        complex or numpy.ndarray
+        """
         return self.zeta_c + self.r_c * np.asarray(sigma)
 
     def map(self, sigma):
-        """Body-frame point ``Z = F(sigma)`` (length; complex, array-like)."""
+        """Body-frame point ``Z = F(sigma)`` (length; complex, array-like).
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Circle-plane points.
+
+        Returns
+        -------
+        complex or numpy.ndarray
+            ``Z`` in body axes (length).
+        """
         zeta = self.zeta(sigma)
         return zeta + self.a**2 / zeta
 
     __call__ = map
 
     def dmap(self, sigma):
-        """``F'(sigma) = r_c (1 - a^2/zeta^2)`` (length)."""
+        """``F'(sigma) = r_c (1 - a^2/zeta^2)`` (length).
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Circle-plane points.
+
+        Returns
+        -------
+        complex or numpy.ndarray
+        """
         zeta = self.zeta(sigma)
         return self.r_c * (1.0 - self.a**2 / zeta**2)
 
     def d2map(self, sigma):
-        """``F''(sigma) = 2 r_c^2 a^2 / zeta^3`` (length)."""
+        """``F''(sigma) = 2 r_c^2 a^2 / zeta^3`` (length).
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Circle-plane points.
+
+        Returns
+        -------
+        complex or numpy.ndarray
+        """
         zeta = self.zeta(sigma)
         return 2.0 * self.r_c**2 * self.a**2 / zeta**3
 
@@ -141,6 +183,15 @@ class JoukowskiShape:
         ``dF/ds = (zeta_c' + sigma r_c')(1 - a^2/zeta^2) + 2 a a'/zeta``
         (spec section 2.1).  Multiplied by ``ds/dt`` it is the velocity, in body
         axes, of the boundary point labelled by ``sigma`` due to shape change.
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Circle-plane points.
+
+        Returns
+        -------
+        complex or numpy.ndarray
         """
         sigma = np.asarray(sigma)
         zeta = self.zeta(sigma)
@@ -200,6 +251,16 @@ class JoukowskiShape:
 
         ``b_j = a^2 (-zeta_c)^(j-1) / r_c^j`` (length), from the geometric
         expansion of ``a^2/(zeta_c + r_c sigma)`` (spec section 2.1).
+
+        Parameters
+        ----------
+        n : int
+            Number of coefficients.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (n,)
+            ``b_1 .. b_n``.
         """
         j = np.arange(1, int(n) + 1)
         return self.a**2 * (-self.zeta_c) ** (j - 1) / self.r_c**j
@@ -211,7 +272,17 @@ class JoukowskiShape:
         return float(np.pi * self.r_c**2 * (1.0 - self.k**2))
 
     def area_quadrature(self, n: int = _DEFAULT_NODES) -> float:
-        """Area by the trapezoid rule of ``(1/2) oint Im(conj Z dZ)`` (length^2)."""
+        """Area by the trapezoid rule of ``(1/2) oint Im(conj Z dZ)`` (length^2).
+
+        Parameters
+        ----------
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        float
+        """
         sigma = circle_nodes(n)
         Z = self.map(sigma)
         dZ = 1j * sigma * self.dmap(sigma)  # dZ/dphi
@@ -221,6 +292,15 @@ class JoukowskiShape:
         """``dA/ds = int_0^{2 pi} g dphi`` with ``g = Im(conj(dF/ds) dZ/dphi)`` (length^2 per s).
 
         Zero along an area-preserving family.
+
+        Parameters
+        ----------
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        float
         """
         return float(np.mean(self.normal_rate(circle_nodes(n))) * 2 * np.pi)
 
@@ -230,6 +310,16 @@ class JoukowskiShape:
         ``g`` is the outward normal velocity of the boundary per unit ``ds/dt``
         times the arc-length density ``|dZ/dphi|`` (length^2 per unit s per
         radian); it is ``d psi_def / d phi`` in spec section 3.1.
+
+        Parameters
+        ----------
+        sigma : complex or array_like
+            Boundary nodes (``|sigma| = 1``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``g`` at each node (real).
         """
         sigma = np.asarray(sigma)
         dZ = 1j * sigma * self.dmap(sigma)
@@ -239,6 +329,15 @@ class JoukowskiShape:
         """Area moment ``int_D Z dA = (1/2i) oint |Z|^2 dZ`` (length^3), trapezoid rule.
 
         Equal to ``A Z_c``; finite also for a body of zero area (flat plate).
+
+        Parameters
+        ----------
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        complex
         """
         sigma = circle_nodes(n)
         Z = self.map(sigma)
@@ -250,6 +349,15 @@ class JoukowskiShape:
         """Centroid ``Z_c = oint |Z|^2 dZ / (2 i A)`` in body axes (length).
 
         Spectral trapezoid rule on ``n`` circle nodes (error ~ (|zeta_c|/r_c)^n).
+
+        Parameters
+        ----------
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        complex
         """
         return complex(self.first_moment(n) / self.area)
 
@@ -259,6 +367,15 @@ class JoukowskiShape:
         Reynolds transport on the moving boundary: ``d/ds int_D Z dA =
         int_0^{2pi} Z g dphi`` with ``g`` from :meth:`normal_rate`, and
         ``dZ_c/ds = (d/ds int Z dA - Z_c dA/ds) / A``.
+
+        Parameters
+        ----------
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        complex
         """
         sigma = circle_nodes(n)
         g = self.normal_rate(sigma)
@@ -272,6 +389,17 @@ class JoukowskiShape:
 
         ``int_D |Z|^2 dA = (1/4i) oint Z conj(Z)^2 dZ`` by Green's theorem,
         spectral trapezoid rule.
+
+        Parameters
+        ----------
+        rho : float
+            Body density (mass/length^2).
+        n : int
+            Circle nodes of the quadrature.
+
+        Returns
+        -------
+        float
         """
         sigma = circle_nodes(n)
         Z = self.map(sigma)
@@ -279,7 +407,17 @@ class JoukowskiShape:
         return float(rho * np.real(np.mean(Z * np.conj(Z) ** 2 * dZ) * 2 * np.pi / 4j))
 
     def mass(self, rho: float = 1.0) -> float:
-        """Body mass ``m = rho A`` (equal-density body)."""
+        """Body mass ``m = rho A`` (equal-density body).
+
+        Parameters
+        ----------
+        rho : float
+            Body density (mass/length^2).
+
+        Returns
+        -------
+        float
+        """
         return rho * self.area
 
     def boundary(self, n: int = _DEFAULT_NODES, closed: bool = False) -> np.ndarray:
@@ -291,6 +429,11 @@ class JoukowskiShape:
             Number of distinct points.
         closed : bool
             Append the first point at the end (closed polyline).
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            ``n`` points (``n + 1`` closed), length.
         """
         sigma = circle_nodes(n)
         Z = self.map(sigma)

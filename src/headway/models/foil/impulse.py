@@ -172,6 +172,11 @@ def body_inertia(shape: JoukowskiShape, *, rho: float = 1.0, about: complex = 0.
         Reference point; see :func:`shift_inertia`.
     n : int
         Boundary nodes for the centroid and polar moment.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Symmetric (mass; mass length; mass length^2).
     """
     m = shape.mass(rho)
     mZc = rho * shape.first_moment(n)
@@ -184,7 +189,16 @@ def inertia_matrix(shape: JoukowskiShape, *, rho: float = 1.0, about: complex = 
                    n: int = _DEFAULT_NODES) -> np.ndarray:
     """Total inertia ``M = M_a + M_b`` (body plus fluid), 3x3, body axes.
 
-    Symmetric positive definite.  Parameters as in :func:`added_mass`.
+    Symmetric positive definite.
+
+    Parameters
+    ----------
+    shape, rho, about, n
+        As for :func:`added_mass` (``rho`` is the density of fluid and body alike).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
     """
     return added_mass(shape, rho=rho, about=about, n=n) + body_inertia(shape, rho=rho, about=about, n=n)
 
@@ -201,6 +215,17 @@ def kelly_inertia_matrix(shape: JoukowskiShape, *, rho: float = 1.0) -> np.ndarr
               + 2 pi (r_c^2 - k a^2)|zeta_c|^2 + 2 pi a^4
 
     (the spec's absolute value around M33 is immaterial: M33 > 0).
+
+    Parameters
+    ----------
+    shape : JoukowskiShape
+        A foil whose circle passes through ``zeta = a``.
+    rho : float
+        Density of fluid and body.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
     """
     if not shape.has_cusp:
         raise ValueError("shape must pass through its cusp pre-image zeta = a for the closed-form inertia")
@@ -216,6 +241,15 @@ def kelly_inertia_matrix(shape: JoukowskiShape, *, rho: float = 1.0) -> np.ndarr
 # ------------------------------------------------------------ shape change
 def fluid_shape_impulse(shape: JoukowskiShape, *, rho: float = 1.0, n: int = _DEFAULT_NODES) -> np.ndarray:
     """Fluid impulse ``B_a`` per unit ``ds/dt``: Kirchhoff integrals of ``Re w_s``.
+
+    Parameters
+    ----------
+    shape : JoukowskiShape
+        The shape with its rates.
+    rho : float
+        Fluid density.
+    n : int
+        Boundary nodes.
 
     Returns
     -------
@@ -280,7 +314,23 @@ def body_shape_momentum(shape: JoukowskiShape, *, rho: float = 1.0, model: str =
 
 def shape_impulse(shape: JoukowskiShape, *, rho: float = 1.0, model: str = "exact", h_int: float = 0.0,
                   n: int = _DEFAULT_NODES) -> np.ndarray:
-    """Total shape-change impulse ``B = B_a + B_b`` per unit ``ds/dt`` (see the two parts)."""
+    """Total shape-change impulse ``B = B_a + B_b`` per unit ``ds/dt`` (see the two parts).
+
+    Parameters
+    ----------
+    shape : JoukowskiShape
+        The shape with its rates.
+    rho : float
+        Density of fluid and body.
+    model, h_int : see :func:`body_shape_momentum`.
+    n : int
+        Boundary nodes.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``[P_x, P_y, L]`` per unit camber rate (body axes, ``L`` about ``Z = 0``).
+    """
     return fluid_shape_impulse(shape, rho=rho, n=n) + body_shape_momentum(shape, rho=rho, model=model,
                                                                           h_int=h_int, n=n)
 
@@ -301,6 +351,8 @@ def harmonic_extension(shape: JoukowskiShape, sigma, *, method: str = "closed", 
         the sum is ``G = i w3`` in closed form (:func:`~.potential.rigid_potentials`;
         Kelly-lab thesis pp. 86-90 as cited by the spec).  ``"series"``: FFT of
         ``|Z|^2`` on ``n`` nodes.
+    n : int
+        Boundary nodes of ``"series"``.
 
     Returns
     -------
@@ -427,13 +479,49 @@ def impulse_to_body(P_lab: complex, L_lab: float, x0: complex, theta: float):
     """Convert a lab-frame impulse (``L`` about the lab origin) to body axes about ``Z = 0``.
 
     ``P_b = exp(-i theta) P_lab``, ``L_b = L_lab - Im(conj(x0) P_lab)``.
+
+    Parameters
+    ----------
+    P_lab : complex
+        Linear impulse, lab axes (mass length/time).
+    L_lab : float
+        Angular impulse about the lab origin (mass length^2/time).
+    x0 : complex
+        Lab position of the body origin ``Z = 0`` (length).
+    theta : float
+        Heading (rad, counter-clockwise).
+
+    Returns
+    -------
+    P_b : complex
+        Linear impulse, body axes.
+    L_b : float
+        Angular impulse about ``Z = 0``.
     """
     P_lab = complex(P_lab)
     return P_lab * np.exp(-1j * theta), float(L_lab - np.imag(np.conj(complex(x0)) * P_lab))
 
 
 def impulse_to_lab(P_body: complex, L_body: float, x0: complex, theta: float):
-    """Inverse of :func:`impulse_to_body`: lab axes, ``L`` about the lab origin."""
+    """Inverse of :func:`impulse_to_body`: lab axes, ``L`` about the lab origin.
+
+    Parameters
+    ----------
+    P_body : complex
+        Linear impulse, body axes (mass length/time).
+    L_body : float
+        Angular impulse about ``Z = 0`` (mass length^2/time).
+    x0 : complex
+        Lab position of the body origin (length).
+    theta : float
+        Heading (rad).
+
+    Returns
+    -------
+    P_lab : complex
+    L_lab : float
+        About the lab origin.
+    """
     P_lab = complex(P_body) * np.exp(1j * theta)
     return P_lab, float(L_body + np.imag(np.conj(complex(x0)) * P_lab))
 

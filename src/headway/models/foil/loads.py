@@ -130,8 +130,15 @@ import numpy as np
 
 from . import kernels
 from .dynamics import FoilModel, FoilState
-from .energy import (MAX_NODES, NODES_PER_GAP, boundary_node_count, boundary_nodes, shape_inertia, vortex_dw_dt,
-                     vortex_energy)
+from .energy import (
+    MAX_NODES,
+    NODES_PER_GAP,
+    boundary_node_count,
+    boundary_nodes,
+    shape_inertia,
+    vortex_dw_dt,
+    vortex_energy,
+)
 from .impulse import harmonic_extension, impulse_to_lab, vortex_unit_impulses
 from .potential import rigid_potentials, shape_potential
 from .shedding import PlacementContext, kutta_functional, kutta_residual, kutta_strength
@@ -167,7 +174,7 @@ _NO_SHEDDING = 1e-14
 class Kinematics:
     """The prescribed configuration of the body at one instant, with its rates and accelerations.
 
-    Attributes
+    Parameters
     ----------
     t : float
         Time (T).
@@ -190,6 +197,13 @@ class Kinematics:
         ``d^2 theta/dt^2`` (rad/T^2).
     camber_acceleration : float
         ``d^2 s/dt^2`` (L/T^2).
+
+    Attributes
+    ----------
+    V, dV : ndarray, shape (3,)
+        ``[u, v, Omega]`` and the rates of its body-axes components.
+    velocity : complex
+        Lab velocity of ``Z = 0`` (L/T).
     """
 
     t: float
@@ -227,6 +241,10 @@ class Kinematics:
         ``x0 = z - exp(i theta) Z_p``, ``dx0 = dz - i theta' exp(i theta) Z_p``,
         ``ddx0 = ddz - (i theta'' - theta'^2) exp(i theta) Z_p``; ``U = exp(-i theta) dx0``,
         ``dU = exp(-i theta) ddx0 - i Omega U``.
+
+        Returns
+        -------
+        Kinematics
         """
         rot = complex(np.exp(1j * theta))
         zp = complex(point)
@@ -254,14 +272,25 @@ class Kinematics:
         return complex(np.exp(1j * self.theta) * self.U)
 
     def point_velocity(self, Z) -> complex:
-        """Lab velocity of the body-frame point ``Z`` (fixed in the body frame; L/T)."""
+        """Lab velocity of the body-frame point ``Z`` (fixed in the body frame; L/T).
+
+        Parameters
+        ----------
+        Z : complex
+            The point, body axes (L).
+
+        Returns
+        -------
+        complex
+            ``exp(i theta) (U + i Omega Z)`` (L/T).
+        """
         return complex(np.exp(1j * self.theta) * (self.U + 1j * self.Omega * complex(Z)))
 
 
 class Loads(NamedTuple):
     """The fluid's load on the body at one instant.
 
-    Attributes
+    Parameters
     ----------
     force : complex
         Force of the fluid on the body, lab axes (M L/T^2 per unit span).
@@ -283,7 +312,18 @@ class Loads(NamedTuple):
     origin: complex
 
     def moment_about(self, point: complex) -> float:
-        """The moment about the lab point ``point``: ``M_0 - Im(conj(point - x0) F)``."""
+        """The moment about the lab point ``point``: ``M_0 - Im(conj(point - x0) F)``.
+
+        Parameters
+        ----------
+        point : complex
+            Lab position (L).
+
+        Returns
+        -------
+        float
+            Counter-clockwise positive (M L^2/T^2).
+        """
         return float(self.moment - np.imag(np.conj(complex(point) - self.origin) * self.force))
 
 
@@ -330,6 +370,18 @@ def with_prescribed_impulse(model: FoilModel, state: FoilState, kin: Kinematics)
     [p_k, l_k]`` of relation (star) (:mod:`~headway.models.foil.dynamics`), so that
     :func:`~headway.models.foil.dynamics.body_velocity_of` returns the prescribed ``(U, Omega)``
     and the functions of a free state (Kutta functional, energy, diagnostics) apply.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+        Its wake is kept.
+    kin : Kinematics
+        The prescribed configuration and rates.
+
+    Returns
+    -------
+    FoilState
     """
     d = model.data(kin.camber)
     tot = d.inertia @ kin.V + kin.camber_rate * d.shape_impulse + _vortex_sums(d.shape, state.sigma, state.gamma,
@@ -400,6 +452,14 @@ def vortex_rates(model: FoilModel, state: FoilState, kin: Kinematics):
     vortex and image but vortex ``k``'s own logarithm (as
     :func:`~headway.models.foil.potential.vortex_velocities`, with the compiled sums), and the
     circle-plane rates ``sigma_k' = [q_k - (U + i Omega Z_k) - s' dF/ds(sigma_k)] / F'(sigma_k)``.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+        The vortices.
+    kin : Kinematics
+        The body's prescribed motion.
 
     Returns
     -------
@@ -516,6 +576,16 @@ def fluid_energy(model: FoilModel, state: FoilState, kin: Kinematics) -> float:
     flows) and the vortex energy of :func:`~headway.models.foil.energy.vortex_energy`; no cross
     term (module docstring of :mod:`~headway.models.foil.energy`).  Its rate between releases is
     the power of route (a).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    kin : Kinematics
+
+    Returns
+    -------
+    float
     """
     d = model.data(kin.camber)
     V, sd = kin.V, kin.camber_rate
@@ -524,7 +594,18 @@ def fluid_energy(model: FoilModel, state: FoilState, kin: Kinematics) -> float:
 
 
 def fluid_energy_rate(model: FoilModel, state: FoilState, kin: Kinematics) -> float:
-    """``dE_f/dt`` (M L^2/T^3): the power the body puts into the fluid by route (a)."""
+    """``dE_f/dt`` (M L^2/T^3): the power the body puts into the fluid by route (a).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    kin : Kinematics
+
+    Returns
+    -------
+    float
+    """
     return impulse_loads(model, state, kin).power
 
 
@@ -579,6 +660,18 @@ def boundary_pressure(model: FoilModel, state: FoilState, kin: Kinematics, sigma
 
     Unsteady Bernoulli in the lab frame, zero at infinity (module docstring, route (b)); singular
     at the cusp while the Kutta condition is violated.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    kin : Kinematics
+    sigma : array_like of complex
+        Boundary points.
+
+    Returns
+    -------
+    ndarray of float, shape of ``sigma``
     """
     return _boundary(model, state, kin, sigma=sigma).p
 
@@ -637,6 +730,14 @@ def event_impulse(model: FoilModel, before: FoilState, after: FoilState, kin: Ki
     ``-(I_f(after) - I_f(before))`` at the unchanged configuration ``kin``: for a release
     ``-Gamma [p_n, l_n]``; also exact for a removal or an amalgamation.
 
+    Parameters
+    ----------
+    model : FoilModel
+    before, after : FoilState
+        The wake before and after the event.
+    kin : Kinematics
+        The configuration at the event.
+
     Returns
     -------
     J : complex
@@ -660,8 +761,18 @@ def pressure_release_impulse(model: FoilModel, kin: Kinematics, sigma_new: compl
     from :func:`event_impulse` by ``i rho Gamma (Z_n - Z_T)`` (body axes), the momentum of the cut,
     and in its angular part by ``rho Gamma (|Z_n|^2 - |Z_T|^2)/2``.
 
-    ``nodes`` boundary nodes (default: at least 1024, and enough that the trapezoid error
-    ``~exp(-n log|sigma_new|)`` of the slip's peak stays at round-off).
+    Parameters
+    ----------
+    model : FoilModel
+    kin : Kinematics
+        The configuration at the release.
+    sigma_new : complex
+        Circle-plane position of the new vortex.
+    gamma : float
+        Its circulation (L^2/T).
+    nodes : int, optional
+        Boundary nodes (default: at least 1024, and enough that the trapezoid error
+        ``~exp(-n log|sigma_new|)`` of the slip's peak stays at round-off).
 
     Returns
     -------
@@ -706,6 +817,10 @@ def release_energy(model: FoilModel, state: FoilState, camber: float, sigma_new:
         Circle-plane position of the new vortex, ``|sigma_new| > 1``.
     gamma : float
         Its circulation (L^2/T).
+
+    Returns
+    -------
+    float
     """
     s, g = state.sigma, state.gamma
     sn, gn = complex(sigma_new), float(gamma)
@@ -720,9 +835,10 @@ def release_energy(model: FoilModel, state: FoilState, camber: float, sigma_new:
 class ReleaseEvent(NamedTuple):
     """Record of one release from a prescribed body.
 
-    Attributes
+    Parameters
     ----------
     t : float
+        Time of the release (T).
     sigma : complex
         Circle-plane release point.
     gamma : float
@@ -736,6 +852,7 @@ class ReleaseEvent(NamedTuple):
     pressure_impulse : complex
         The same from the pressure, route (b).
     pressure_angular_impulse : float
+        Its angular part about ``Z = 0``, route (b).
     energy : float
         Jump of the fluid energy (:func:`release_energy`; M L^2/T^2).
     """

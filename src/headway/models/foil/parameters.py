@@ -79,8 +79,25 @@ class FoilParameters:
     def model(self, *, nodes: int = 256, shape_method: str = "auto", blob: float = 0.0, viscosity: float = 0.0,
               core_radius: float = 0.0) -> FoilModel:
         """The :class:`~headway.models.foil.dynamics.FoilModel` with these parameters and the given
-        evaluation options (boundary nodes, shape-potential method, vortex core radius) and the
-        wake's viscous cores (``viscosity`` L^2/T, ``core_radius`` L: :mod:`~headway.models.foil.cores`)."""
+        evaluation options and the wake's viscous cores.
+
+        Parameters
+        ----------
+        nodes : int
+            Boundary nodes of the spectral quadratures.
+        shape_method : {"auto", "closed", "fft"}
+            Shape-change potential method (:class:`~headway.models.foil.dynamics.FoilModel`).
+        blob : float
+            Core radius of the vortex-vortex kernel in the circle plane (0: point vortices).
+        viscosity : float
+            Kinematic viscosity of the viscous cores (L^2/T; :mod:`~headway.models.foil.cores`).
+        core_radius : float
+            Core radius of a vortex at its release (L).
+
+        Returns
+        -------
+        FoilModel
+        """
         return FoilModel(family=self.family, r_c=self.r_c, k=self.k, a=self.a, eps0=self.eps0, rho=self.rho,
                          body_momentum=self.body_momentum, h_int=self.h_int, nodes=nodes, shape_method=shape_method,
                          blob=blob, viscosity=viscosity, core_radius=core_radius, drag_coefficient=self.drag_coefficient,

@@ -178,6 +178,16 @@ def kelly_shape_coefficients(shape: JoukowskiShape):
     ``zeta_c != 0``: with ``r_c`` fixed these constraints leave exactly the
     Kelly family direction.
 
+    Parameters
+    ----------
+    shape : JoukowskiShape
+        A Kelly-family shape with its rates (:func:`~headway.models.foil.geometry.kelly_family`).
+
+    Returns
+    -------
+    A1, A2, A3 : complex
+        The coefficients (per unit ``ds/dt``).
+
     Raises
     ------
     ValueError
@@ -214,7 +224,20 @@ def kelly_shape_coefficients(shape: JoukowskiShape):
 
 def shape_stream_coefficients(shape: JoukowskiShape, n: int) -> np.ndarray:
     """Laurent coefficients of the shape-change potential ``w_s`` (per unit camber rate) from the
-    boundary normal rate ``g``, by FFT on ``n`` boundary nodes."""
+    boundary normal rate ``g``, by FFT on ``n`` boundary nodes.
+
+    Parameters
+    ----------
+    shape : JoukowskiShape
+        The shape with its rates; they must preserve the area (``ValueError`` otherwise).
+    n : int
+        Boundary nodes (even).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n//2 - 1,)
+        Coefficients of ``sigma^-1 ..`` (length^2 per unit s; :func:`laurent_eval`).
+    """
     sigma = circle_nodes(n)
     g = shape.normal_rate(sigma)  # d psi_def / d phi
     G = np.fft.fft(g) / n
@@ -386,6 +409,11 @@ def complex_potential(shape: JoukowskiShape, sigma, U=0.0, Omega=0.0, camber_rat
     vortex_sigma, gammas : array_like
         Circle-plane vortex positions and circulations (counter-clockwise positive).
     n, shape_method : see :func:`shape_potential`.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape of ``sigma``
+        ``W`` (length^2/time).
     """
     out = _body_terms(shape, sigma, U, Omega, camber_rate, False, n, shape_method)
     return out + vortex_potential(sigma, vortex_sigma, gammas)
@@ -395,8 +423,17 @@ def potential_derivative(shape: JoukowskiShape, sigma, U=0.0, Omega=0.0, camber_
                          vortex_sigma=(), gammas=(), *, n: int = _DEFAULT_NODES, shape_method: str = "fft"):
     """``dW/dsigma`` of the total flow at circle-plane points.
 
-    Same arguments as :func:`complex_potential`.  Divide by ``F'(sigma)`` for
-    the conjugate body-axes velocity ``u_f - i v_f``.
+    Divide by ``F'(sigma)`` for the conjugate body-axes velocity ``u_f - i v_f``.
+
+    Parameters
+    ----------
+    shape, sigma, U, Omega, camber_rate, vortex_sigma, gammas, n, shape_method
+        As for :func:`complex_potential`.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape of ``sigma``
+        ``dW/dsigma`` (length^2/time).
     """
     sigma = np.asarray(sigma, dtype=complex)
     out = _body_terms(shape, sigma, U, Omega, camber_rate, True, n, shape_method)
@@ -423,6 +460,8 @@ def velocity_field(shape: JoukowskiShape, points, U=0.0, Omega=0.0, camber_rate=
         Heading (rad).
     frame : {"lab", "body"}
         Frame of ``points`` and of the returned velocity.
+    n : int
+        Boundary nodes of the shape potential (see :func:`shape_potential`).
 
     Returns
     -------
@@ -464,6 +503,7 @@ def vortex_velocities(shape: JoukowskiShape, U, Omega, camber_rate, vortex_sigma
         Circle-plane positions, ``|sigma_k| > 1``.
     gammas : real array_like, shape (N,)
         Circulations, counter-clockwise positive.
+    n, shape_method : see :func:`shape_potential`.
 
     Returns
     -------
@@ -553,6 +593,11 @@ def steady_potential_derivative(shape: JoukowskiShape, sigma, stream: complex, c
         Free stream (body axes, length/time).
     circulation : float
         Bound circulation ``Gamma``, counter-clockwise positive.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape of ``sigma``
+        ``dW/dsigma`` (length^2/time).
     """
     sigma = np.asarray(sigma, dtype=complex)
     V = complex(stream)
