@@ -142,12 +142,14 @@ def test_progress_callback_and_validation():
 
 
 def test_removed_vortices_are_counted_and_logged():
-    """A coarse radial-offset run sweeps a young vortex into the body (near t = 2.9): removed and logged."""
-    r = simulate_foil(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial")
+    """A coarse radial-offset run brings a young vortex within 0.02 of the body (near t = 1.6): removed
+    and logged. (With the default ``removal_tol`` only an unstable step used to sweep one in; such
+    steps are split now, tests/foil/test_step_split.py.)"""
+    r = simulate_foil(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial", removal_tol=0.02)
     n_rem = r["n_removed"][-1]
     assert n_rem >= 1 and n_rem == r["removed_t"].size == r["removed_gamma"].size
     assert r["n_vortices"][-1] + n_rem == 150
-    assert np.all((r["removed_t"] > 2.0) & (r["removed_t"] <= 3.0)) and np.all(r["removed_gamma"] != 0)
+    assert np.all((r["removed_t"] > 1.0) & (r["removed_t"] <= 3.0)) and np.all(r["removed_gamma"] != 0)
     assert not np.isin(r["removed_id"], r["vortex_id"]).any()
     assert np.max(np.abs(r["impulse_x"])) < 1e-10  # removal keeps the total impulse
     assert np.max(np.abs(r["angular_impulse"])) < 1e-10
@@ -206,9 +208,9 @@ def test_split_run_equals_unsplit_run_with_a_gain_step():
 
 
 def test_merge_removal_keeps_the_circulation_in_the_wake():
-    """The radial run that sweeps a vortex into the body, with removal="merge": the absorbed
+    """The radial run that brings a vortex within 0.02 of the body, with removal="merge": the absorbed
     circulation stays in the wake (delete: it returns to the body), invariants hold."""
-    kw = dict(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial")
+    kw = dict(t_final=3.0, dt=0.02, output_dt=0.1, placement="radial", removal_tol=0.02)
     dele = simulate_foil(**kw)
     merge = simulate_foil(removal="merge", **kw)
     assert merge.attrs["removal"] == "merge" and dele.attrs["removal"] == "delete"

@@ -28,7 +28,6 @@ from headway.interop.control import FoilSampler, cart_system, cruise_linearizati
 from headway.models import cart as cart_model
 from headway.simulation.foil import FoilInitial, FoilNumerics, Shedding, simulate_foil
 
-
 ct = pytest.importorskip("control", reason="python-control is not installed (pip install 'headway[control]')")
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "control_pid_design.py"
@@ -239,7 +238,7 @@ def test_foil_sampler_reproduces_simulate_foil_sample_by_sample(interval, subste
     assert (np.abs(res.outputs[:, :n] - ref) / scale).max() < 1e-12
     last = sampler.state(res.states[:, n], n * h)
     assert last.n_vortices == state.n_vortices == state.n_shed > 5
-    np.testing.assert_allclose(last.sigma, state.sigma, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(last.sigma, state.sigma, rtol=0, atol=1e-12)  # |sigma| ~ 1.2: a few hundred ulp
     np.testing.assert_allclose(last.gamma, state.gamma, rtol=1e-12, atol=1e-16)
     np.testing.assert_array_equal(last.ids, state.ids)
     assert abs(last.impulse - state.impulse) < 1e-14 and abs(last.theta - state.theta) < 1e-14

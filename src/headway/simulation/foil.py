@@ -58,11 +58,12 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, fields, replace
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, Protocol
 
 import numpy as np
 
 from ..control.laws import PID, Gait, NoControl, Prescribed, Proportional, Waypoints
+from ..control.schedules import Schedule
 from ..models.foil.diagnostics import centroid, diagnostics
 from ..models.foil.drag import drag_load
 from ..models.foil.dynamics import FoilState, lab_vortex_positions, rest_state
@@ -96,7 +97,7 @@ ENERGY_VARIABLES = ("shape_power", "shape_work", "release_energy", "impulsive_wo
                     "energy_residual")
 
 #: The paper's Fig. 2 law: ds/dt = 12 (theta - 0.3).
-FIG2_LAW = Proportional(kp=12.0, heading=0.3)
+FIG2_LAW = Proportional(kp=Schedule.constant(12.0), heading=Schedule.constant(0.3))
 
 
 @dataclass(frozen=True)
@@ -124,6 +125,15 @@ class FoilInitial:
     def __post_init__(self):
         for f in fields(self):
             check_number(f.name, getattr(self, f.name))
+
+
+class WakeAmalgamation(Protocol):
+    """What :class:`Shedding` calls of a far-wake amalgamation (``Shedding.amalgamation``)."""
+
+    @property
+    def interval(self) -> float: ...
+
+    def __call__(self, model: Any, state: FoilState, /) -> tuple[FoilState, int]: ...
 
 
 @dataclass(frozen=True)
@@ -169,7 +179,7 @@ class Shedding:
     placement_params: dict = field(default_factory=dict)
     removal: str = "delete"
     removal_tol: float = 1e-5
-    amalgamation: object = None
+    amalgamation: WakeAmalgamation | None = None
     blob: float = 0.0
     viscosity: float = 0.0
     core_radius: float | None = None
@@ -324,6 +334,18 @@ def foil_setup(**keywords):
     ``removal``, ``removal_tol``, ``amalgamation``, ``blob``, ``viscosity``, ``core_radius``;
     ``initial_state`` (a ``FoilState``)
     replaces the initial state. An unknown keyword is a ``TypeError``.
+
+    Parameters
+    ----------
+    **keywords
+        The flat keywords above.
+
+    Returns
+    -------
+    tuple
+        ``(foil, initial, control, shedding, numerics)``: :class:`FoilParameters`,
+        :class:`FoilInitial` (or the ``initial_state``), the law, :class:`Shedding`,
+        :class:`FoilNumerics`.
     """
     groups = {"foil": {}, "initial": {}, "numerics": {}, "law": {}, "shedding": {}}
     names = {"foil": {f.name for f in fields(FoilParameters)}, "initial": {f.name for f in fields(FoilInitial)},
@@ -394,7 +416,7 @@ def simulate_foil(foil: FoilParameters | None = None, initial: FoilInitial | Foi
         first release of the continued run.
     control : control law, optional
         :class:`~headway.control.laws.Proportional` (default: the paper's Fig. 2 law ``ds/dt = 12
-        (theta - 0.3)``), ``PID``, ``Waypoints``, ``Prescribed`` or ``NoControl``; the camber rate
+        (theta - 0.3)``), ``PID``, ``Gait``, ``Waypoints``, ``Prescribed`` or ``NoControl``; the camber rate
         ``ds/dt`` (L/T) is the law's input. Feedback laws are limited by ``foil.camber_max``.
     shedding : Shedding, optional
         Default: a release every step, convective placement, absorbed vortices deleted.
@@ -411,6 +433,23 @@ def simulate_foil(foil: FoilParameters | None = None, initial: FoilInitial | Foi
         ``kind="foil"``, the variables listed in the module docstring, the parameters and numerics
         in ``attrs``, and ``stop`` / ``status`` ``"completed"`` or ``"diverged"`` (with ``reason``;
         the samples up to the failure are kept); ``final_state`` is the state at the last sample.
+
+    Examples
+    --------
+    The paper's Fig. 2 law from rest, a vortex released every step, for a tenth of a time unit on
+    a coarse grid:
+
+    >>> from headway import FoilNumerics, simulate_foil
+    >>> result = simulate_foil(numerics=FoilNumerics(t_final=0.1, dt=0.01, output_dt=0.05, nodes=64))
+    >>> result.status, result["n_vortices"].tolist()
+    ('completed', [0, 5, 10])
+    >>> round(result.final("camber"), 3)      # ds/dt = 12 (theta - 0.3) drives it to -camber_max
+    -0.3
+
+    The same run in the keyword form:
+
+    >>> simulate_foil(kp=12.0, heading=0.3, t_final=0.1, dt=0.01, output_dt=0.05, nodes=64)
+    Result(foil, completed, 3 samples, t = 0 .. 0.1; law = proportional, kp = 12, heading = 0.3; ...)
     """
     if isinstance(shedding, bool):  # the keyword form's ``shedding = True/False`` (release or not)
         keywords["shedding"], shedding = shedding, None
@@ -433,7 +472,7 @@ def simulate_foil(foil: FoilParameters | None = None, initial: FoilInitial | Foi
 class _FoilRun:
     """One run: the loop joining the stepper, the events and the recorder."""
 
-    def __init__(self, foil, initial, law, shedding, num, progress):
+    def __init__(self, foil, initial, law, shedding, num, progress) -> None:
         self.wall0 = time.perf_counter()
         self.foil, self.law, self.shedding, self.num, self.progress = foil, law, shedding, num, progress
         self.initial = initial
@@ -480,7 +519,7 @@ class _FoilRun:
         else:
             self.q_tick = 0
         self.law = law
-        self.ctl = law.controller() if law.feedback else None
+        self.ctl: Any = law.controller() if law.feedback else None  # the law's memory (Controller), if any
         self.xi = np.zeros(law.n_states)
         self.budget = bool(num.energy_budget)
         if self.budget and (foil.drag_coefficient or foil.drag_moment_coefficient):
@@ -496,15 +535,15 @@ class _FoilRun:
                                  "diffuses dissipates an infinite energy")
         self.stepper = FoilStepper(self.model, law, foil.camber_max, num.integrator, budget=self.budget)
         self.release_energy = 0.0  # the budget's running sums (with the stepper's shape_work, impulsive_work)
-        self.last_rate = None
-        self.energy0 = None
+        self.last_rate: float | None = None
+        self.energy0: float | None = None
         self.breaks = sorted(set(law.breakpoints(0.0, num.t_final)))
 
         names = OUTPUT_VARIABLES + (("heading_error_integral",) if law.n_states else ()) + (
             DRAG_VARIABLES if self.stepper.drag else ()) + (ENERGY_VARIABLES if self.budget else ()) + (
             ("waypoint_index", "cross_track_error") if isinstance(law, Waypoints) else ()) + (
             SPEED_LOOP_VARIABLES if getattr(law, "speed", None) is not None else ())
-        self.rec = {name: [] for name in names}
+        self.rec: dict[str, list[float]] = {name: [] for name in names}
         self.t_rec: list[float] = []
         self.wake_t: list[float] = []
         self.wake: list[tuple] = []
@@ -659,6 +698,7 @@ class _FoilRun:
             self.n_amalgamated += int(n_gone)
             changed = changed or bool(n_gone)
         if budget and changed:
+            assert self.last_rate is not None  # set by the smooth step above
             self.release_energy += release_energy_change(self.model, before, st, self.last_rate)
         self.state, self.xi = st, xi
 
@@ -758,7 +798,8 @@ class _FoilRun:
             acceptance_radius=wp.acceptance_radius if wp is not None else math.nan,
             lookahead=wp.lookahead if wp is not None else math.nan,
             waypoints_reached=int(self.ctl.index) if wp is not None else 0,
-            n_shed=st.n_shed, wall_time_s=time.perf_counter() - self.wall0, status=stop.status,
+            n_shed=st.n_shed, step_splits=self.stepper.splits, wall_time_s=time.perf_counter() - self.wall0,
+            status=stop.status,
         )
         return Result(kind="foil", t=np.asarray(self.t_rec[:n_ok], dtype=float), series=series, attrs=attrs,
                       extra=extra, final_state=st, stop=stop, checkpoint=checkpoint)
@@ -815,6 +856,19 @@ def rescale_time(result: Result, factor: float) -> Result:
     Only for runs of the feedback laws without integral or derivative action (``ki = kd = 0``:
     those terms carry time scales of their own) and with gain and heading schedules whose times
     are stretched too.
+
+    Parameters
+    ----------
+    result : Result
+        A foil run (``ValueError`` for another vehicle, ``ki`` or ``kd`` nonzero, or viscous cores).
+    factor : float
+        The stretch of time, > 0.
+
+    Returns
+    -------
+    Result
+        The mapped run, with ``attrs["time_rescaled_by"]``; its final state, stop and checkpoint
+        mapped too.
     """
     if result.kind != "foil":
         raise ValueError("rescale_time is the foil's symmetry; the cart's is sqrt(kp) (simulate_cart)")

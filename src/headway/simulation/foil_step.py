@@ -64,6 +64,10 @@ class FoilStepper:
     shape_work, impulsive_work : float
         With ``budget``: the actuator's work ``int P dt`` and the impulsive work at the camber
         limit's entries summed over the committed steps so far (M L^2/T^2); the caller may reset them.
+    viscous_work : float
+        With ``budget`` and viscous cores: the dissipated work summed likewise (M L^2/T^2).
+    splits : int
+        Steps redone as two half steps because they went unstable (:meth:`rk`).
     """
 
     def __init__(self, model: FoilModel, law, camber_max: float, integrator: str = "rk4", budget: bool = False):
@@ -76,11 +80,35 @@ class FoilStepper:
         self.impulsive_work = 0.0
         self.viscous_work = 0.0
         self.viscous = bool(getattr(model, "viscosity", 0.0))
+        self.splits = 0
 
     # -- the camber rate ------------------------------------------------------------------------
 
     def free_rate(self, g: Gains, t: float, y, xi, gamma, impulse, angular_impulse) -> float:
-        """The feedback law's camber rate without the limit, at packed state ``y`` (L/T)."""
+        """The feedback law's camber rate without the limit, at packed state ``y`` (L/T).
+
+        Parameters
+        ----------
+        g : Gains
+            The law frozen on the piece.
+        t : float
+            Time (T).
+        y : numpy.ndarray of complex
+            Packed state ``[x0, theta, camber, sigma_1 .. sigma_N]`` (module docstring).
+        xi : numpy.ndarray
+            The law's own states (the heading-error integral, rad T; empty without).
+        gamma : numpy.ndarray
+            Circulations of the vortices (L^2/T, counter-clockwise positive).
+        impulse : complex
+            Total linear impulse (lab frame, M L/T).
+        angular_impulse : float
+            Total angular impulse about the lab origin (M L^2/T).
+
+        Returns
+        -------
+        float
+            ``ds/dt`` (L/T); with ``kd`` solved exactly for the heading rate it causes.
+        """
         th = float(y[1].real)
         x = float(xi[0]) if len(xi) else 0.0
         if not g.kd:
@@ -93,7 +121,22 @@ class FoilStepper:
 
     def rate(self, g: Gains | None, t: float, y, xi, gamma, impulse, angular_impulse, mode: str = "sat") -> float:
         """ds/dt at packed state ``y``: ``mode`` ``"sat"`` with the limit, ``"free"`` without it,
-        ``"hold"`` zero (a camber held at its bound); the last two serve the event location."""
+        ``"hold"`` zero (a camber held at its bound); the last two serve the event location.
+
+        Parameters
+        ----------
+        g : Gains or None
+            The law frozen on the piece (None: no feedback).
+        t, y, xi, gamma, impulse, angular_impulse
+            As for :meth:`free_rate`.
+        mode : {"sat", "free", "hold"}
+            The limit's treatment.
+
+        Returns
+        -------
+        float
+            ``ds/dt`` (L/T): a prescribed law's rate, 0 without feedback or held.
+        """
         law = self.law
         if isinstance(law, Prescribed):
             return law.rate(t)
@@ -106,12 +149,45 @@ class FoilStepper:
         return r
 
     def state_rate(self, st: FoilState, g: Gains | None, t: float, xi) -> float:
-        """ds/dt at a state (with the limit)."""
+        """ds/dt at a state (with the limit).
+
+        Parameters
+        ----------
+        st : FoilState
+        g : Gains or None
+            The law frozen on the piece.
+        t : float
+            Time (T).
+        xi : numpy.ndarray
+            The law's own states.
+
+        Returns
+        -------
+        float
+            ``ds/dt`` (L/T).
+        """
         return self.rate(g, t, pack(st), xi, st.gamma, st.impulse, st.angular_impulse)
 
     def power(self, g: Gains | None, t: float, y, xi, gamma, impulse, angular_impulse, sdot: float,
               st: FoilState) -> float:
-        """The actuator's power at packed state ``y`` with camber rate ``sdot`` (0 when the rate is 0)."""
+        """The actuator's power at packed state ``y`` with camber rate ``sdot`` (0 when the rate is 0).
+
+        Parameters
+        ----------
+        g : Gains or None
+            The law frozen on the piece (needed for a feedback law).
+        t, y, xi, gamma, impulse, angular_impulse
+            As for :meth:`free_rate`.
+        sdot : float
+            Camber rate (L/T).
+        st : FoilState
+            The state the packed vector belongs to (its wake and memory).
+
+        Returns
+        -------
+        float
+            Power the actuator delivers (M L^2/T^3; :func:`~headway.models.foil.energy.shape_power`).
+        """
         if sdot == 0.0:
             return 0.0
         x = unpack(st, y, t, float(y[2].real)).with_(impulse=impulse, angular_impulse=angular_impulse)
@@ -119,6 +195,7 @@ class FoilStepper:
         if isinstance(law, Prescribed):
             acc = law.acceleration(t)
         else:
+            assert g is not None, "a feedback law's piece has gains (without, the rate is 0)"
             th = float(y[1].real)
             e = th - g.reference(t)
             ref_rate = (g.wave_amplitude * g.wave_frequency * math.cos(g.wave_frequency * t + g.wave_phase)
@@ -129,14 +206,45 @@ class FoilStepper:
 
     # -- the Runge-Kutta step ---------------------------------------------------------------------
 
-    def rk(self, st: FoilState, xi, g: Gains | None, ta: float, tb: float, mode: str = "sat", work: bool = False):
-        """One RK step from ``ta`` to ``tb``: the packed state, ``xi`` and, with drag, the impulse
-        and drag work ``aux = [P, L, W]`` (else ``None``).  With ``work`` (and ``budget``) the
-        actuator's work over the step is added to :attr:`shape_work` (``aux = [W_shape]`` inside,
-        integrated with the same stages)."""
+    def rk(self, st: FoilState, xi, g: Gains | None, ta: float, tb: float, mode: str = "sat", work: bool = False,
+           _depth: int = 0):
+        """One RK step from ``ta`` to ``tb``.
+
+        With ``work`` (and ``budget``) the actuator's work over the step is added to
+        :attr:`shape_work` (integrated with the same stages). A step in which a vortex jumps by
+        more than :data:`MAX_VORTEX_JUMP` (circle-plane units) or the state stops being finite is
+        redone as two half steps, recursively up to :data:`MAX_SPLITS` times (counted in
+        :attr:`splits`): two point vortices that come close inside a step make RK4 unstable
+        (velocities ``Gamma / (2 pi d)``). A step without such a jump is the plain RK step.
+
+        Parameters
+        ----------
+        st : FoilState
+            State at ``ta``.
+        xi : numpy.ndarray
+            The law's own states at ``ta``.
+        g : Gains or None
+            The law frozen on the piece.
+        ta, tb : float
+            The step (T).
+        mode : {"sat", "free", "hold"}
+            As for :meth:`rate`.
+        work : bool
+            Book the actuator's (and viscous) work of this step.
+
+        Returns
+        -------
+        y : numpy.ndarray of complex
+            Packed state at ``tb``.
+        xi : numpy.ndarray
+            The law's states at ``tb``.
+        aux : numpy.ndarray or None
+            With drag, the impulse, angular impulse and drag work ``[P, L, W]`` at ``tb``; else None.
+        """
         h = tb - ta
         model, gamma = self.model, st.gamma
-        y = pack(st)
+        y = y0 = pack(st)
+        xi0 = xi
         n_xi = len(xi)
         drag = self.drag
         energy = bool(work and self.budget and not drag)
@@ -171,9 +279,15 @@ class FoilStepper:
             y = y + h * k2
             xi = xi + h * l2 if n_xi else xi
             a = a + h * m2 if drag or energy else None
+        if _depth < MAX_SPLITS and _implausible(y0, y):
+            self.splits += 1
+            tm = 0.5 * (ta + tb)
+            y1, x1, a1 = self.rk(st, xi0, g, ta, tm, mode, work, _depth + 1)
+            return self.rk(unpack(st, y1, tm, float(y1[2].real), a1), x1, g, tm, tb, mode, work, _depth + 1)
         if not np.all(np.isfinite(y)):
             raise FloatingPointError(f"non-finite state after the step to t = {tb:.6g}")
         if energy:
+            assert a is not None  # the stage variables of the budget
             self.shape_work += float(a[0].real)
             self.viscous_work += float(a[1].real)
             a = None
@@ -182,7 +296,26 @@ class FoilStepper:
     # -- a step with the saturation events --------------------------------------------------------
 
     def advance(self, st: FoilState, xi, g: Gains | None, ta: float, tb: float):
-        """``(state, xi)`` advanced from ``ta`` to ``tb``, the limit's events located inside."""
+        """``(state, xi)`` advanced from ``ta`` to ``tb``, the limit's events located inside.
+
+        Parameters
+        ----------
+        st : FoilState
+            State at ``ta``.
+        xi : numpy.ndarray
+            The law's own states at ``ta``.
+        g : Gains or None
+            The law frozen on the piece (None: prescribed or frozen shape).
+        ta, tb : float
+            The step (T).
+
+        Returns
+        -------
+        state : FoilState
+            At ``tb``.
+        xi : numpy.ndarray
+            The law's states at ``tb``.
+        """
         law, cmax = self.law, self.camber_max
         if isinstance(law, Prescribed):
             y, xi, a = self.rk(st, xi, g, ta, tb, work=True)
@@ -242,6 +375,22 @@ class FoilStepper:
             self.impulsive_work += rate_jump_energy_change(self.model, st1, r_free, 0.0)
         y, xi, a = self.rk(st1, xi, g, t_sat, tb, "hold", work=True)
         return unpack(st1, y, tb, bound, a), xi
+
+
+#: Largest circle-plane displacement of a vortex in one RK step (the body is the unit circle)
+#: before the step is split in two: ten to a hundred times what a vortex moves in a step of a
+#: run that resolves its wake (speed times dt), far below the jumps of an unstable step.
+MAX_VORTEX_JUMP = 0.5
+#: Halvings of one step at most (2**8 pieces).
+MAX_SPLITS = 8
+
+
+def _implausible(y0: np.ndarray, y: np.ndarray) -> bool:
+    """Whether an RK step from ``y0`` to ``y`` went unstable: a non-finite state, or a vortex that
+    jumped by more than :data:`MAX_VORTEX_JUMP`."""
+    if not np.all(np.isfinite(y)):
+        return True
+    return y.size > 3 and float(np.max(np.abs(y[3:] - y0[3:]))) > MAX_VORTEX_JUMP
 
 
 def _axpy(a, h, m):

@@ -32,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import kernels
+from . import kernels, rates_kernel
 from .cores import core_squares, has_cores, pair_dw
 from .geometry import KELLY_K, JoukowskiShape, circle_nodes, fixed_a_family, kelly_family
 from .impulse import (
@@ -41,11 +41,11 @@ from .impulse import (
     impulse_to_lab,
 )
 from .potential import (
-    shape_stream_coefficients,
     kelly_shape_coefficients,
     laurent_eval,
     rigid_potentials,
     shape_potential,
+    shape_stream_coefficients,
 )
 
 __all__ = [
@@ -71,7 +71,7 @@ FAMILIES = ("kelly", "fixed-a", "circle")
 class ShapeData:
     """Shape-only quantities of one camber value, cached by :class:`FoilModel`.
 
-    Attributes
+    Parameters
     ----------
     shape : JoukowskiShape
     inertia : ndarray, shape (3, 3)
@@ -104,12 +104,12 @@ class ShapeData:
     dw_T: np.ndarray
     centroid: complex
     centroid_rate: complex
-    inertia_inv: np.ndarray = None
-    kirchhoff: np.ndarray = None
+    inertia_inv: np.ndarray
+    kirchhoff: np.ndarray
     mass: float = 0.0
     polar_moment: float = 0.0
     ws_closed: tuple | None = None
-    ws_coeffs: np.ndarray = None
+    ws_coeffs: np.ndarray = field(kw_only=True)  # always given: keyword-only, so it may follow the defaults
 
 
 @dataclass(frozen=True)
@@ -192,7 +192,18 @@ class FoilModel:
         return "closed" if self.family == "kelly" else "fft"
 
     def shape(self, camber: float) -> JoukowskiShape:
-        """The foil shape at camber ``s``."""
+        """The foil shape at camber ``s``.
+
+        Parameters
+        ----------
+        camber : float
+            ``s`` (length).
+
+        Returns
+        -------
+        JoukowskiShape
+            With its rates per unit ``s``.
+        """
         if self.family == "kelly":
             return kelly_family(camber, r_c=self.r_c, k=self.k)
         if self.family == "circle":
@@ -200,7 +211,17 @@ class FoilModel:
         return fixed_a_family(camber, a=self.a, eps0=self.eps0)
 
     def data(self, camber: float) -> ShapeData:
-        """Shape-only quantities at camber ``s`` (cached: frozen shapes reuse them)."""
+        """Shape-only quantities at camber ``s`` (cached: frozen shapes reuse them).
+
+        Parameters
+        ----------
+        camber : float
+            ``s`` (length).
+
+        Returns
+        -------
+        ShapeData
+        """
         key = float(camber)
         hit = self._cache.get(key)
         if hit is not None:
@@ -304,10 +325,10 @@ def _shape_w(model: FoilModel, d: ShapeData, sigma, derivative: bool):
 class FoilState:
     """Foil and wake at one instant between events (immutable).
 
-    Attributes
+    Parameters
     ----------
     t : float
-        Time.
+        Time (T).
     x0 : complex
         Lab position of the body origin ``Z = 0`` (length).
     theta : float
@@ -332,6 +353,11 @@ class FoilState:
     births : ndarray of float, shape (N,)
         Release time of each vortex (T): the age of its viscous core
         (:mod:`~headway.models.foil.cores`).
+
+    Attributes
+    ----------
+    n_vortices : int
+        ``N``, the vortices in the wake.
     """
 
     t: float
@@ -353,7 +379,17 @@ class FoilState:
         return int(self.sigma.size)
 
     def with_(self, **changes) -> "FoilState":
-        """A copy with some fields replaced."""
+        """A copy with some fields replaced.
+
+        Parameters
+        ----------
+        **changes
+            Fields by name.
+
+        Returns
+        -------
+        FoilState
+        """
         return replace(self, **changes)
 
 
@@ -361,7 +397,7 @@ class FoilState:
 class Rates:
     """Velocities of a state for a given camber rate.
 
-    Attributes
+    Parameters
     ----------
     U : complex
         ``u + i v``, velocity of ``Z = 0`` in body axes.
@@ -398,6 +434,10 @@ def rest_state(model: FoilModel, *, theta: float = 0.0, camber: float = 0.0, x0:
         Body-axes velocity of ``Z = 0`` and angular velocity.
     t : float
         Start time.
+
+    Returns
+    -------
+    FoilState
     """
     M = model.data(camber).inertia
     Pb = M @ np.array([u, v, omega], dtype=float)
@@ -467,7 +507,33 @@ def _solve_velocity(model: FoilModel, d: ShapeData, x0, theta, gamma, impulse, a
 
 def body_velocity_of(model: FoilModel, x0, theta, camber, sigma, gamma, impulse, angular_impulse,
                      camber_rate):
-    """Relation (star): ``(U, Omega)`` for a configuration and camber rate."""
+    """Relation (star): ``(U, Omega)`` for a configuration and camber rate.
+
+    Parameters
+    ----------
+    model : FoilModel
+    x0 : complex
+        Lab position of the body origin (length).
+    theta : float
+        Heading (rad).
+    camber : float
+        ``s`` (length).
+    sigma : ndarray of complex
+        Circle-plane vortex positions.
+    gamma : ndarray
+        Circulations (counter-clockwise positive).
+    impulse, angular_impulse : complex, float
+        Total impulse, lab frame (``L`` about the lab origin).
+    camber_rate : float
+        ``ds/dt``.
+
+    Returns
+    -------
+    U : complex
+        ``u + i v``, velocity of ``Z = 0`` in body axes.
+    Omega : float
+        ``d theta/dt`` (rad/time).
+    """
     d = model.data(camber)
     sums = _AtVortices(d.shape, sigma).impulse_sums(d.shape, gamma, model.rho) if sigma.size else None
     return _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate, sums)
@@ -501,6 +567,9 @@ def vortex_cores(model: FoilModel, state: FoilState, t: float | None = None):
     return core_squares(model, state.t if t is None else t, state.births)
 
 
+_NO_SHAPE_FLOW = np.zeros(0, dtype=np.complex128)
+
+
 def _rates(model, x0, theta, camber, sigma, gamma, impulse, angular_impulse, camber_rate, core2=None) -> Rates:
     d = model.data(camber)
     shape = d.shape
@@ -508,6 +577,19 @@ def _rates(model, x0, theta, camber, sigma, gamma, impulse, angular_impulse, cam
         U, Omega = _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate, None)
         e = np.zeros(0, complex)
         return Rates(U, Omega, camber_rate, e, e)
+    if kernels.fused_enabled():  # the compiled stage (rates_kernel); this function is its twin
+        dW_self = kernels.self_induced_dw(sigma, gamma, model.blob)
+        if core2 is not None:
+            dW_self = dW_self + pair_dw(sigma, gamma, core2)
+        closed = d.ws_closed is not None
+        dW_shape = _shape_w(model, d, sigma, True) if camber_rate != 0 and not closed else _NO_SHAPE_FLOW
+        A1, A2, A3 = d.ws_closed if closed else (0j, 0j, 0j)
+        U, Omega, q, dsigma = rates_kernel.stage_rates(
+            np.ascontiguousarray(sigma, dtype=np.complex128), np.ascontiguousarray(gamma, dtype=np.float64),
+            dW_self, dW_shape, shape.r_c, shape.zeta_c, shape.a, shape.k, float(model.rho), shape.dzeta_c,
+            shape.dr_c, shape.da, d.inertia_inv, d.shape_impulse, closed, complex(A1), complex(A2), complex(A3),
+            complex(x0), float(theta), complex(impulse), float(angular_impulse), float(camber_rate))
+        return Rates(U, Omega, camber_rate, q, dsigma)
     at = _AtVortices(shape, sigma)
     U, Omega = _solve_velocity(model, d, x0, theta, gamma, impulse, angular_impulse, camber_rate,
                                at.impulse_sums(shape, gamma, model.rho))
@@ -567,14 +649,43 @@ def state_derivative(model: FoilModel, t: float, y: np.ndarray, gamma: np.ndarra
 
 
 def lab_vortex_positions(model: FoilModel, state: FoilState) -> np.ndarray:
-    """Lab positions ``z_k = x0 + exp(i theta) F(sigma_k)`` of the vortices."""
+    """Lab positions ``z_k = x0 + exp(i theta) F(sigma_k)`` of the vortices.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+
+    Returns
+    -------
+    ndarray of complex, shape (N,)
+        Lab positions (length).
+    """
     if state.sigma.size == 0:
         return np.zeros(0, complex)
     return state.x0 + np.exp(1j * state.theta) * model.data(state.camber).shape.map(state.sigma)
 
 
 def centroid_velocity(model: FoilModel, camber: float, U: complex, Omega: float, camber_rate: float) -> complex:
-    """Velocity of the centroid in body axes: ``U + i Omega Z_c + (ds/dt) dZ_c/ds``."""
+    """Velocity of the centroid in body axes: ``U + i Omega Z_c + (ds/dt) dZ_c/ds``.
+
+    Parameters
+    ----------
+    model : FoilModel
+    camber : float
+        ``s`` (length).
+    U : complex
+        Velocity of ``Z = 0``, body axes.
+    Omega : float
+        Angular velocity (rad/time).
+    camber_rate : float
+        ``ds/dt``.
+
+    Returns
+    -------
+    complex
+        Body axes (length/time).
+    """
     d = model.data(camber)
     return complex(U + 1j * Omega * d.centroid + camber_rate * d.centroid_rate)
 
@@ -589,6 +700,22 @@ def kinetic_energy(model: FoilModel, camber: float, U: complex, Omega: float, ca
     deformation about the mean axes is not included (it depends on interior
     kinematics the model leaves open).  For a frozen shape this is
     ``V^T M V / 2`` exactly.
+
+    Parameters
+    ----------
+    model : FoilModel
+    camber : float
+        ``s`` (length).
+    U : complex
+        Velocity of ``Z = 0``, body axes.
+    Omega : float
+        Angular velocity (rad/time).
+    camber_rate : float
+        ``ds/dt``.
+
+    Returns
+    -------
+    float
     """
     d = model.data(camber)
     shape = d.shape
@@ -618,6 +745,16 @@ def hamiltonian(model: FoilModel, state: FoilState) -> float:
     vortex flows are orthogonal (the vortex flow has no normal velocity on the
     body), so there is no cross term.  Conserved by the motion with a frozen
     shape (and no shedding); O(N^2), numpy, for tests and diagnostics.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+
+    Returns
+    -------
+    float
+        ``H`` (mass length^2/time^2).
     """
     U, Omega = body_velocity_of(model, state.x0, state.theta, state.camber, state.sigma, state.gamma,
                                 state.impulse, state.angular_impulse, 0.0)
@@ -651,6 +788,17 @@ def independent_impulse(model: FoilModel, state: FoilState, U: complex, Omega: f
     quadrature, or, for vortices within about ``36/1024`` of the body in
     ``log|sigma|``, as ``-Gamma_k`` times the Fourier-series harmonic extension
     of ``|Z|^2``, which is what the quadrature converges to).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    U : complex
+        Velocity of ``Z = 0``, body axes.
+    Omega : float
+        Angular velocity (rad/time).
+    camber_rate : float
+        ``ds/dt``.
 
     Returns
     -------

@@ -71,6 +71,9 @@ __all__ = [
     "NUMBA_MIN_PAIRS",
     "NUMBA_PARALLEL_MIN_PAIRS",
     "TILE",
+    "current_backend",
+    "fused_enabled",
+    "fused_steps",
     "induced_dw",
     "induced_dw_numba",
     "induced_dw_numpy",
@@ -496,6 +499,17 @@ def default_backend(backend: str):
     (``"numpy"``) against the compiled kernels; the previous meaning is
     restored on exit.  Not thread-safe (a module-level setting).
 
+    Parameters
+    ----------
+    backend : {"auto", "numpy", "numba", "numba-serial", "numba-parallel"}
+        What ``"auto"`` means inside the block.
+
+    Yields
+    ------
+    None
+
+    Examples
+    --------
     >>> with default_backend("numpy"):
     ...     pass  # every ``backend="auto"`` call here runs the numpy twin
     """
@@ -507,6 +521,57 @@ def default_backend(backend: str):
         yield
     finally:
         _AUTO[0] = old
+
+
+_FUSED = [True]
+
+
+@contextmanager
+def fused_steps(enabled: bool):
+    """Switch the compiled stage and release kernels (:mod:`~headway.models.foil.rates_kernel`,
+    :mod:`~headway.models.foil.release_kernel`) on or off inside the block.
+
+    Off, a foil step runs their Python twins around the compiled vortex sums: the comparison of
+    the benchmarks (``benchmarks/bench_foil_step.py``). Not thread-safe (a module-level setting).
+
+    Parameters
+    ----------
+    enabled : bool
+        Use the fused kernels (the default outside any block).
+
+    Yields
+    ------
+    None
+    """
+    old = _FUSED[0]
+    _FUSED[0] = bool(enabled)
+    try:
+        yield
+    finally:
+        _FUSED[0] = old
+
+
+def fused_enabled() -> bool:
+    """Whether a foil step uses the fused compiled kernels now (:func:`fused_steps`, and not the
+    numpy twins of :func:`default_backend`).
+
+    Returns
+    -------
+    bool
+    """
+    return _FUSED[0] and _AUTO[0] != "numpy"
+
+
+def current_backend() -> str:
+    """What ``backend="auto"`` means now (:func:`default_backend`): ``"auto"`` unless a block
+    changed it.
+
+    Returns
+    -------
+    str
+        One of ``"auto"``, ``"numpy"``, ``"numba"``, ``"numba-serial"``, ``"numba-parallel"``.
+    """
+    return _AUTO[0]
 
 
 def _backend(backend, npairs):
@@ -545,9 +610,20 @@ def _blocks(n_rows, n_cols):
 def induced_dw_numba(targets, sources, gammas, delta=0.0, *, tile=TILE, parallel=None):
     """Compiled :func:`induced_dw`.
 
-    Parameters and return value as in :func:`induced_dw`.  ``tile`` is the number
-    of targets per tile; ``parallel`` picks the ``prange`` kernel (True), the
-    serial one (False) or decides by size (None: ``NUMBA_PARALLEL_MIN_PAIRS``).
+    Parameters
+    ----------
+    targets, sources, gammas, delta
+        As in :func:`induced_dw`.
+    tile : int
+        Targets per tile.
+    parallel : bool or None
+        The ``prange`` kernel (True), the serial one (False), or decide by size (None:
+        ``NUMBA_PARALLEL_MIN_PAIRS``).
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        As in :func:`induced_dw`.
     """
     t = np.asarray(targets, dtype=np.complex128)
     shape = t.shape
@@ -561,7 +637,18 @@ def induced_dw_numba(targets, sources, gammas, delta=0.0, *, tile=TILE, parallel
 
 
 def induced_dw_numpy(targets, sources, gammas, delta=0.0):
-    """Numpy twin of :func:`induced_dw`: the literal complex formula, in row blocks."""
+    """Numpy twin of :func:`induced_dw`: the literal complex formula, in row blocks.
+
+    Parameters
+    ----------
+    targets, sources, gammas, delta
+        As in :func:`induced_dw`.
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        As in :func:`induced_dw`.
+    """
     t = np.asarray(targets, dtype=np.complex128)
     shape = t.shape
     t = t.ravel()
@@ -634,6 +721,20 @@ def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=Non
     vortices on); ``False`` runs the plain tiled kernel over ordered pairs.  The two
     agree to round-off; each gives the same bits serial or parallel, whatever the
     thread count.
+
+    Parameters
+    ----------
+    sources, gammas, delta
+        As in :func:`self_induced_dw`.
+    tile, parallel
+        As in :func:`induced_dw_numba`.
+    symmetric : bool
+        Visit each unordered pair once.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        As in :func:`self_induced_dw`.
     """
     s = _as_points(sources, "sources")
     g = _as_gammas(gammas, s.size)
@@ -648,7 +749,18 @@ def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=Non
 
 
 def self_induced_dw_numpy(sources, gammas, delta=0.0):
-    """Numpy twin of :func:`self_induced_dw`: full pair matrix, diagonal of the direct term zeroed."""
+    """Numpy twin of :func:`self_induced_dw`: full pair matrix, diagonal of the direct term zeroed.
+
+    Parameters
+    ----------
+    sources, gammas, delta
+        As in :func:`self_induced_dw`.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        As in :func:`self_induced_dw`.
+    """
     s = _as_points(sources, "sources")
     g = _as_gammas(gammas, s.size)
     delta = _check_delta(delta)
@@ -710,7 +822,20 @@ def self_induced_dw(sources, gammas, delta=0.0, *, backend="auto"):
 
 
 def biot_savart_numba(z, gammas, delta=0.0, *, tile=TILE, parallel=None):
-    """Compiled :func:`biot_savart`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`."""
+    """Compiled :func:`biot_savart`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`.
+
+    Parameters
+    ----------
+    z, gammas, delta
+        As in :func:`biot_savart`.
+    tile, parallel
+        As in :func:`induced_dw_numba`.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        As in :func:`biot_savart`.
+    """
     z = _as_points(z, "z")
     g = _as_gammas(gammas, z.size)
     zx, zy = _split(z)
@@ -720,7 +845,18 @@ def biot_savart_numba(z, gammas, delta=0.0, *, tile=TILE, parallel=None):
 
 
 def biot_savart_numpy(z, gammas, delta=0.0):
-    """Numpy twin of :func:`biot_savart`: full pair matrix with a zeroed diagonal."""
+    """Numpy twin of :func:`biot_savart`: full pair matrix with a zeroed diagonal.
+
+    Parameters
+    ----------
+    z, gammas, delta
+        As in :func:`biot_savart`.
+
+    Returns
+    -------
+    (N,) ndarray of complex128
+        As in :func:`biot_savart`.
+    """
     z = _as_points(z, "z")
     g = _as_gammas(gammas, z.size)
     delta = _check_delta(delta)
@@ -800,7 +936,18 @@ def _induced_w_serial(tx, ty, sx, sy, gam):  # pragma: no cover - compiled
 
 
 def induced_w_numba(targets, sources, gammas):
-    """Compiled :func:`induced_w` (serial; the sum is a diagnostic on a few hundred targets)."""
+    """Compiled :func:`induced_w` (serial; the sum is a diagnostic on a few hundred targets).
+
+    Parameters
+    ----------
+    targets, sources, gammas
+        As in :func:`induced_w`.
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        As in :func:`induced_w`.
+    """
     t = np.asarray(targets, dtype=np.complex128)
     shape = t.shape
     s = _as_points(sources, "sources")
@@ -812,7 +959,18 @@ def induced_w_numba(targets, sources, gammas):
 
 
 def induced_w_numpy(targets, sources, gammas):
-    """Numpy twin of :func:`induced_w`: the literal complex logarithm, in row blocks."""
+    """Numpy twin of :func:`induced_w`: the literal complex logarithm, in row blocks.
+
+    Parameters
+    ----------
+    targets, sources, gammas
+        As in :func:`induced_w`.
+
+    Returns
+    -------
+    ndarray of complex128, shape of ``targets``
+        As in :func:`induced_w`.
+    """
     t = np.asarray(targets, dtype=np.complex128)
     shape = t.shape
     t = t.ravel()

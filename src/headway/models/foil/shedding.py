@@ -24,7 +24,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from . import kernels
+from . import kernels, release_kernel
 from .cores import core_squares, has_cores, point_dw
 from .dynamics import FoilModel, FoilState, body_velocity_of, vortex_cores
 from .impulse import vortex_unit_impulses
@@ -70,6 +70,18 @@ def kutta_functional(model: FoilModel, state: FoilState, camber_rate: float) -> 
     absolute flow, including the shape-change term, with the body velocity from
     relation (star).  The imaginary part of ``i sigma_T W'`` vanishes by the
     no-flux condition, so the flow at the cusp is finite iff ``K = 0``.
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (length/time).
+
+    Returns
+    -------
+    float
+        ``K``.
     """
     U, Om = body_velocity_of(model, state.x0, state.theta, state.camber, state.sigma, state.gamma, state.impulse,
                              state.angular_impulse, camber_rate)
@@ -99,6 +111,17 @@ def kutta_residual(model: FoilModel, state: FoilState, camber_rate: float) -> fl
     The physical velocity ``W'/F'`` at the cusp is finite only when this is
     zero (``F'(sigma_T) = 0``); it is the circle-plane slip at the trailing
     point, recomputed from scratch (body velocity from relation (star)).
+
+    Parameters
+    ----------
+    model : FoilModel
+    state : FoilState
+    camber_rate : float
+        ``ds/dt`` (length/time).
+
+    Returns
+    -------
+    float
     """
     U, Om = body_velocity_of(model, state.x0, state.theta, state.camber, state.sigma, state.gamma, state.impulse,
                              state.angular_impulse, camber_rate)
@@ -109,7 +132,7 @@ def kutta_residual(model: FoilModel, state: FoilState, camber_rate: float) -> fl
 class KuttaSolution(NamedTuple):
     """Strength of a nascent vortex and the body-velocity jump it causes.
 
-    Attributes
+    Parameters
     ----------
     gamma : float
         Circulation of the new vortex (counter-clockwise positive).
@@ -196,16 +219,28 @@ def _kutta_unit(model: FoilModel, state: FoilState, K0: float, sigma_new: comple
 class PlacementContext:
     """What a placement rule may use (body axes, current shape).
 
-    Attributes
+    Parameters
     ----------
     model : FoilModel
     state : FoilState
         The state just before the release.
     camber_rate : float
+        ``ds/dt`` (length/time).
     interval : float
         Shedding interval (time).
     previous : complex or None
         Body-frame position of the most recently shed vortex, if still present.
+
+    Attributes
+    ----------
+    shape : JoukowskiShape
+        The current shape.
+    sigma_T, Z_T : complex
+        Trailing-point pre-image and trailing point (body axes).
+    bisector : complex
+        Outward unit cusp bisector ``e`` (body axes).
+    kutta_base : float
+        The Kutta functional ``K0`` before the release.
     """
 
     model: FoilModel
@@ -233,7 +268,18 @@ class PlacementContext:
         return b / abs(b)
 
     def on_bisector(self, distance: float) -> complex:
-        """Circle-plane pre-image of ``Z_T + distance * e``."""
+        """Circle-plane pre-image of ``Z_T + distance * e``.
+
+        Parameters
+        ----------
+        distance : float
+            From the trailing point along the bisector (length).
+
+        Returns
+        -------
+        complex
+            ``sigma`` (exterior branch).
+        """
         return complex(self.shape.inverse(self.Z_T + distance * self.bisector))
 
     @cached_property
@@ -243,7 +289,18 @@ class PlacementContext:
 
     def strength(self, sigma_new: complex) -> float:
         """Kutta strength (with the jump) of a vortex released at ``sigma_new``: the same numbers as
-        :func:`kutta_strength`, with the O(N) part computed once per release."""
+        :func:`kutta_strength`, with the O(N) part computed once per release.
+
+        Parameters
+        ----------
+        sigma_new : complex
+            Circle-plane release point.
+
+        Returns
+        -------
+        float
+            Circulation (length^2/time, counter-clockwise positive).
+        """
         return _kutta_unit(self.model, self.state, self.kutta_base, sigma_new).gamma
 
     def edge_velocity(self) -> complex:
@@ -391,7 +448,16 @@ class GPlacement:
     name = "g"
 
     def offset(self, ctx: PlacementContext) -> float:
-        """Distance of the new vortex from the trailing edge (length): the fixed point of the rule."""
+        """Distance of the new vortex from the trailing edge (length): the fixed point of the rule.
+
+        Parameters
+        ----------
+        ctx : PlacementContext
+
+        Returns
+        -------
+        float
+        """
         dt = ctx.interval
         return _fixed_point(ctx, lambda d, g: self.c * math.sqrt(g * dt), dt / 2, tol=self.tol,
                             max_iter=self.max_iter, min_offset=self.min_offset)
@@ -433,10 +499,26 @@ class ConvectivePlacement:
         # rescaled iterates through the same offsets and stays the exact image of the first
         # (a start of dt / 2 is not, and the 1e-8 tolerance then seeds differences that the
         # chaotic wake amplifies to per cent over a mission).
+        if _compiled_release(ctx.model):
+            shape, data = ctx.shape, ctx.model.data(ctx.state.camber)
+            d = release_kernel.convective_offset(
+                shape.r_c, shape.zeta_c, shape.a, shape.k, float(ctx.model.rho), data.sigma_T,
+                np.ascontiguousarray(data.dw_T[:3]), data.inertia_inv, ctx.kutta_base, ctx.Z_T, ctx.bisector,
+                float(self.c), float(dt), float(ve), float(self.tol), int(self.max_iter), float(self.min_offset))
+            if math.isfinite(d):
+                return ctx.on_bisector(d)
         start = self.c * dt * ve if ve > 0 else dt / 2
         d = _fixed_point(ctx, lambda d, g: self.c * dt * (ve + g / (2 * math.pi * d)), start, tol=self.tol,
                          max_iter=self.max_iter, min_offset=self.min_offset)
         return ctx.on_bisector(d)
+
+
+def _compiled_release(model: FoilModel) -> bool:
+    """Whether the compiled placement kernel (:mod:`~headway.models.foil.release_kernel`) serves this
+    model: point vortices (no blob, no cores) of a foil with a cusp, and the compiled kernels not
+    switched off (``kernels.fused_steps(False)`` or ``kernels.default_backend("numpy")`` run the Python
+    twin instead)."""
+    return kernels.fused_enabled() and not model.blob and not has_cores(model) and model.family != "circle"
 
 
 @dataclass(frozen=True)
@@ -477,7 +559,20 @@ PLACEMENTS = {
 
 
 def make_placement(name: str, **params):
-    """A placement rule by name (``"mason"``, ``"radial"``, ``"convective"``, ``"g"``, ``"mg"``)."""
+    """A placement rule by name (``"mason"``, ``"radial"``, ``"convective"``, ``"g"``, ``"mg"``).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PLACEMENTS`.
+    **params
+        The rule's keyword parameters.
+
+    Returns
+    -------
+    object
+        The rule, called as ``rule(ctx) -> sigma`` with a :class:`PlacementContext`.
+    """
     try:
         cls = PLACEMENTS[name]
     except KeyError:
@@ -489,9 +584,10 @@ def make_placement(name: str, **params):
 class ShedEvent(NamedTuple):
     """Record of one release.
 
-    Attributes
+    Parameters
     ----------
     t : float
+        Time of the release.
     sigma : complex
         Circle-plane release point.
     gamma : float
@@ -568,7 +664,18 @@ def shed(model: FoilModel, state: FoilState, camber_rate: float, placement, inte
 class Removal(NamedTuple):
     """A vortex that reached the body: time, strength, birth index, circle-plane position.
 
-    ``into`` is the birth index of the vortex it was merged into (-1: deleted).
+    Parameters
+    ----------
+    t : float
+        Time of the removal.
+    gamma : float
+        Its circulation (counter-clockwise positive).
+    id : int
+        Its birth index.
+    sigma : complex
+        Its circle-plane position.
+    into : int
+        Birth index of the vortex it was merged into (-1: deleted).
     """
 
     t: float
