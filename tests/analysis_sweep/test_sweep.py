@@ -86,6 +86,9 @@ def test_bad_sweeps_name_their_key(tmp_path):
     with pytest.raises(ScenarioError) as exc:
         parse_sweep(dict(raw, axes={"initial.c": {"start": 0, "stop": 1}}), tmp_path)
     assert exc.value.key == "axes.initial.c.num"
+    with pytest.raises(ScenarioError) as exc:  # once accepted and ignored
+        parse_sweep(dict(raw, options={"tail": 0.1}), tmp_path)
+    assert exc.value.key == "options" and "metrics.tail" in str(exc.value)
 
 
 def test_sweep_matches_direct_runs(tmp_path, cluster):

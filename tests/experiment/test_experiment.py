@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import re
 import tomllib
@@ -290,6 +291,11 @@ def test_fit_with_the_initial_state(motive_file):
     start = _scenario(_fig4_like(J=1.3 * TRUE["vehicle.J"], m=1.3 * TRUE["vehicle.m"]))
     res = fit(track, start, ["vehicle.J", "vehicle.m"], initial=True)
     assert res.converged
+    # the figure also draws a fit whose run at the estimate was refused (fitted None): the start only
+    from headway.experiment.figure import plot_fit
+
+    fig = plot_fit(dataclasses.replace(res, fitted=None))
+    assert "no run at the estimate" in fig.axes[2].get_title()
     truth = {**TRUE, "initial.x": 0.0, "initial.y": 0.0, "initial.theta": math.pi / 2, "initial.u": 0.5,
              "initial.omega": 0.0}
     assert [e.key for e in res.estimates] == list(truth)

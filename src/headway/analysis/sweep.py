@@ -226,8 +226,11 @@ def parse_sweep(raw: dict, base_dir: Path | str = ".", source: str = "") -> Swee
     SweepSpec
         Every point validated (``ScenarioError`` naming the first bad one).
     """
-    allowed = {"scenario", "axes", "metrics", "method", "options"}
+    allowed = {"scenario", "axes", "metrics", "method"}
     for k in raw:
+        if k == "options":  # was accepted and ignored: say where the metric options go
+            raise ScenarioError("options", raw[k], "not a sweep table: the metrics' options are metrics.tail and "
+                                "metrics.settle_tol")
         if k not in allowed:
             raise ScenarioError(k, raw[k], f"unknown key; allowed: {', '.join(sorted(allowed))}")
     if "scenario" not in raw or not isinstance(raw["scenario"], str):

@@ -35,13 +35,17 @@ def plot_fit(result, path=None):
     from ..simulation.files import atomic_write
 
     tr, fit, start = result.track, result.fitted, result.start
+    at_estimate = fit is not None
+    if fit is None:  # the run at the estimate was refused: draw the start, and say so
+        fit = start
     t = tr.t - tr.t[0]
     fig = Figure(figsize=(11.0, 5.5), layout="constrained")
     grid = fig.add_gridspec(2, 2, width_ratios=(1.1, 1.0))
     ax_path = fig.add_subplot(grid[:, 0])
     ax_path.plot(tr.x, tr.y, ".", ms=2, color="0.55", label=f"tracked ({len(tr)} samples)")
     ax_path.plot(start.x, start.y, "--", lw=1.0, color="tab:orange", label="simulated, start")
-    ax_path.plot(fit.x, fit.y, "-", lw=1.4, color="tab:blue", label="simulated, fitted")
+    if at_estimate:
+        ax_path.plot(fit.x, fit.y, "-", lw=1.4, color="tab:blue", label="simulated, fitted")
     ax_path.plot(tr.x[:1], tr.y[:1], "o", color="k", ms=4)
     ax_path.set_aspect("equal", adjustable="datalim")
     ax_path.set(xlabel="x (L)", ylabel="y (L)", title="path in the plane")
@@ -50,14 +54,16 @@ def plot_fit(result, path=None):
     ax_h.plot(t, tr.theta, ".", ms=2, color="0.55", label="tracked")
     offset = 2 * np.pi * np.round((tr.theta[0] - fit.theta[0]) / (2 * np.pi))  # the track's turn count
     ax_h.plot(t, start.theta + offset, "--", lw=1.0, color="tab:orange", label="start")
-    ax_h.plot(t, fit.theta + offset, "-", lw=1.4, color="tab:blue", label="fitted")
+    if at_estimate:
+        ax_h.plot(t, fit.theta + offset, "-", lw=1.4, color="tab:blue", label="fitted")
     ax_h.set(ylabel="heading θ (rad)", title="heading")
     ax_h.legend(loc="best", fontsize=8)
     ax_r = fig.add_subplot(grid[1, 1], sharex=ax_h)
     dist = np.hypot(fit.x - tr.x, fit.y - tr.y)
     dth = (fit.theta - tr.theta + np.pi) % (2 * np.pi) - np.pi
     ax_r.plot(t, dist, lw=0.6, color="tab:blue")
-    ax_r.set(xlabel="t (T, from the track's first sample)", title="residuals at the estimate")
+    ax_r.set(xlabel="t (T, from the track's first sample)",
+             title="residuals at the estimate" if at_estimate else "residuals at the start (no run at the estimate)")
     ax_r.set_ylabel("position |Δr| (L)", color="tab:blue")
     ax_r2 = ax_r.twinx()
     ax_r2.plot(t, dth, lw=0.6, color="tab:red", alpha=0.6)
