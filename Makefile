@@ -1,6 +1,8 @@
 # Two entry points for a fresh machine with only Python and make:
 #   make demo   create .venv, install headway, reproduce the paper's figures into figures/
-#   make test   create .venv if needed, install the test extras, run the test suite
+#   make test   create .venv if needed, install the test extras, run the test suite in parallel:
+#               the fast selection (every module; tests marked slow left out), or every test with
+#               HEADWAY_TESTS=all (what .ci/run does) or `make test-all`
 #   make docs   install the docs extra, build the documentation site into docs/_build/html
 PYTHON ?= python3
 VENV   := .venv
@@ -8,7 +10,11 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: demo test docs install clean
+# pytest-xdist workers: one per core, at most four (the suite's Dask tests start clusters of their own)
+PYTEST_PARALLEL := -n auto --maxprocesses=4
+SELECTION := $(if $(filter all,$(HEADWAY_TESTS)),,-m "not slow")
+
+.PHONY: demo test test-all docs install clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,7 +30,10 @@ demo: $(STAMP)
 	$(BIN)/headway reproduce all --out figures --force
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PYTEST_PARALLEL) $(SELECTION)
+
+test-all: $(STAMP)
+	$(BIN)/python -m pytest $(PYTEST_PARALLEL)
 
 $(DOCS_STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -e ".[docs]"

@@ -260,3 +260,7 @@ def test_placement_strength_is_the_kutta_strength(model):
     for d in (1e-3, 0.02, 0.3):
         sigma = ctx.on_bisector(d)
         assert ctx.strength(sigma) == kutta_strength(model, st, 0.8, sigma).gamma
+    U, Om = body_velocity_of(model, st.x0, st.theta, st.camber, st.sigma, st.gamma, st.impulse, st.angular_impulse,
+                             0.8)
+    assert ctx.body_velocity == (U, Om)
+    assert ctx.edge_velocity() == complex(U + 1j * Om * ctx.Z_T + 0.8 * ctx.shape.dmap_ds(ctx.sigma_T))

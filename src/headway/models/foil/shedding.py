@@ -185,11 +185,13 @@ def kutta_strength(model: FoilModel, state: FoilState, camber_rate: float, sigma
     return _kutta_unit(model, state, _kutta_base(model, state, camber_rate), sigma_new, include_jump)
 
 
-def _kutta_base(model: FoilModel, state: FoilState, camber_rate: float) -> float:
+def _kutta_base(model: FoilModel, state: FoilState, camber_rate: float, velocity=None) -> float:
     """``K0``, the Kutta functional of the state before the release: the part of the Kutta solve
-    that does not depend on where the new vortex goes (O(N); computed once per release)."""
-    U, Om = body_velocity_of(model, state.x0, state.theta, state.camber, state.sigma, state.gamma, state.impulse,
-                             state.angular_impulse, camber_rate)
+    that does not depend on where the new vortex goes (O(N); computed once per release).
+    ``velocity``: the body velocity ``(U, Omega)`` of the state if already known."""
+    U, Om = velocity if velocity is not None else body_velocity_of(
+        model, state.x0, state.theta, state.camber, state.sigma, state.gamma, state.impulse, state.angular_impulse,
+        camber_rate)
     sT = model.data(state.camber).sigma_T
     return float(np.real(1j * sT * _dW_T(model, state.camber, U, Om, camber_rate, state.sigma, state.gamma,
                                          vortex_cores(model, state))))
@@ -283,9 +285,16 @@ class PlacementContext:
         return complex(self.shape.inverse(self.Z_T + distance * self.bisector))
 
     @cached_property
+    def body_velocity(self) -> tuple[complex, float]:
+        """``(U, Omega)`` of the state before the release (relation (star); body axes)."""
+        s = self.state
+        return body_velocity_of(self.model, s.x0, s.theta, s.camber, s.sigma, s.gamma, s.impulse,
+                                s.angular_impulse, self.camber_rate)
+
+    @cached_property
     def kutta_base(self) -> float:
         """The Kutta functional ``K0`` before the release (shared by every candidate point)."""
-        return _kutta_base(self.model, self.state, self.camber_rate)
+        return _kutta_base(self.model, self.state, self.camber_rate, self.body_velocity)
 
     def strength(self, sigma_new: complex) -> float:
         """Kutta strength (with the jump) of a vortex released at ``sigma_new``: the same numbers as
@@ -308,9 +317,7 @@ class PlacementContext:
 
         ``U + i Omega Z_T + (ds/dt) dF/ds(sigma_T)``.
         """
-        s = self.state
-        U, Om = body_velocity_of(self.model, s.x0, s.theta, s.camber, s.sigma, s.gamma, s.impulse,
-                                 s.angular_impulse, self.camber_rate)
+        U, Om = self.body_velocity
         return complex(U + 1j * Om * self.Z_T + self.camber_rate * self.shape.dmap_ds(self.sigma_T))
 
 
