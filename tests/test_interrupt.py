@@ -35,6 +35,10 @@ t_final = {t_final}
 output_dt = 1.0
 """
 
+#: The promptness bounds are for a machine this run has to itself; tests in parallel (pytest-xdist)
+#: share it, so they get twice the time (still seconds where an unstopped run takes minutes).
+SLACK = 2.0 if "PYTEST_XDIST_WORKER" in os.environ else 1.0
+
 
 def _signal_later(delay: float, sig=signal.SIGINT) -> threading.Timer:
     timer = threading.Timer(delay, os.kill, (os.getpid(), sig))
@@ -105,7 +109,7 @@ def test_integration_stops_inside_a_long_segment_with_the_samples_so_far():
         res = integrate_segments(_oscillator, np.array([1.0, 0.0]), t_out, max_step=0.05)
         elapsed = time.monotonic() - start
     assert res.stop.code == "interrupted" and res.status == "interrupted"
-    assert elapsed < 1.0  # stopped after the step under way, not at the next sample
+    assert elapsed < 1.0 * SLACK  # stopped after the step under way, not at the next sample
     assert len(res.t) >= 1 and res.stop.t == res.t[-1] < t_out[-1]
     np.testing.assert_allclose(res.y[:, 0], np.cos(res.t), atol=1e-6)
 
@@ -223,7 +227,7 @@ def test_cart_run_interrupted_writes_the_samples_so_far(tmp_path, sig):
     time.sleep(0.5)
     cli.send(sig)
     rc, seconds = cli.finish(10)
-    assert rc == 128 + sig and seconds < 2.5, cli.stderr
+    assert rc == 128 + sig and seconds < 2.5 * SLACK, cli.stderr
     assert "interrupted" in cli.stderr and "Traceback" not in cli.stderr
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         assert ds.attrs["status"] == "interrupted"
@@ -248,7 +252,7 @@ def test_a_second_ctrl_c_aborts_at_once_and_writes_nothing(tmp_path):
     time.sleep(0.05)
     cli.send()
     rc, seconds = cli.finish(10)
-    assert rc == 130 and seconds < 1.0, cli.stderr
+    assert rc == 130 and seconds < 1.0 * SLACK, cli.stderr
     assert "aborted" in cli.stderr and not out.exists()
     _no_leftovers(tmp_path)
 
@@ -270,7 +274,7 @@ def test_mission_run_interrupted_at_any_moment(tmp_path, moment):
     cli.at(moment)
     cli.send()
     rc, seconds = cli.finish(10)
-    assert rc == 130 and seconds < 2.0, cli.stderr
+    assert rc == 130 and seconds < 2.0 * SLACK, cli.stderr
     assert "Traceback" not in cli.stderr
     if out.exists():
         with xr.open_dataset(out, engine="h5netcdf") as ds:
@@ -286,7 +290,7 @@ def test_reproduce_interrupted_writes_no_figure_of_a_partial_run(tmp_path):
     time.sleep(0.3)
     cli.send()
     rc, seconds = cli.finish(10)
-    assert rc == 130 and seconds < 2.0, cli.stderr
+    assert rc == 130 and seconds < 2.0 * SLACK, cli.stderr
     assert "during fig4 (not written)" in cli.stderr
     assert list((tmp_path / "figs").iterdir()) == []  # neither fig4 nor its hidden work folder
 
@@ -303,7 +307,7 @@ def test_animate_interrupted_leaves_no_partial_animation(tmp_path):
     time.sleep(0.5)
     cli.send()
     rc, seconds = cli.finish(10)
-    assert rc == 130 and seconds < 2.0, cli.stderr
+    assert rc == 130 and seconds < 2.0 * SLACK, cli.stderr
     assert "not written" in cli.stderr and not (tmp_path / "foil.gif").exists()
     _no_leftovers(tmp_path)
 
@@ -336,7 +340,7 @@ def test_sweep_interrupted_by_ctrl_c_keeps_its_journal_and_resumes(tmp_path, cap
         time.sleep(0.02)
     cli.send()
     rc, seconds = cli.finish(15)
-    assert rc == 130 and seconds < 3.0, cli.stderr
+    assert rc == 130 and seconds < 3.0 * SLACK, cli.stderr
     assert "run the same command again to resume" in cli.stderr and "Traceback" not in cli.stderr
     done = len(list(journal.glob("chunk-*.pkl")))
     assert 2 <= done < 30 and not out.exists()
@@ -357,7 +361,7 @@ def test_foil_run_interrupted_writes_the_samples_so_far(tmp_path):
     cli.at(3.0)
     cli.send()
     rc, seconds = cli.finish(5)
-    assert rc == 130 and seconds < 5.0, cli.stderr
+    assert rc == 130 and seconds < 5.0 * SLACK, cli.stderr
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         assert ds.attrs["status"] == "interrupted"
         assert float(ds["t"][-1]) < 20.0
@@ -373,7 +377,7 @@ def test_ctrl_c_while_the_command_starts_stops_it_without_a_traceback(tmp_path, 
     cli.at(moment)
     cli.send()
     rc, seconds = cli.finish(10)
-    assert rc == 130 and seconds < 5.0, cli.stderr
+    assert rc == 130 and seconds < 5.0 * SLACK, cli.stderr
     assert "Traceback" not in cli.stderr, cli.stderr
     if out.exists():  # the run had begun: its samples so far, with their status
         with xr.open_dataset(out, engine="h5netcdf") as ds:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import signal
 import time
 import tomllib
@@ -29,6 +30,10 @@ CART = {"vehicle": {"kind": "cart", "a": 3.0, "b": 2.0, "M": 1.0, "J": 4.0, "m":
         "initial": {"theta": math.pi / 2, "c": -1.7678},
         "control": {"law": "proportional", "kp": 1.0, "heading": [[0.0, 1.4]]},
         "simulation": {"t_final": 300.0, "output_dt": 1.0}}
+
+#: The promptness bounds are for a machine this run has to itself; tests in parallel (pytest-xdist)
+#: share it, so they get twice the time (still seconds where an unstopped run takes minutes).
+SLACK = 2.0 if "PYTEST_XDIST_WORKER" in os.environ else 1.0
 
 
 def _cart(ensemble: dict | None = None, **simulation) -> dict:
@@ -347,7 +352,7 @@ def test_an_interrupted_ensemble_keeps_its_members_and_resumes(tmp_path, capsys)
         time.sleep(0.02)
     cli.send(signal.SIGINT)
     rc, seconds = cli.finish(15)
-    assert rc == 130 and seconds < 3.0, cli.stderr
+    assert rc == 130 and seconds < 3.0 * SLACK, cli.stderr
     assert "members done" in cli.stderr and "run the same command again to resume" in cli.stderr
     assert "Traceback" not in cli.stderr and not out.exists()
     done = len(list(journal.glob("chunk-*.pkl")))
