@@ -44,11 +44,12 @@ def test_induced_dw_matches_numpy(delta, parallel, tile):
 @pytest.mark.parametrize("delta", [0.0, 0.3])
 @pytest.mark.parametrize("parallel", [False, True])
 @pytest.mark.parametrize("tile", [7, K.TILE])
-def test_self_induced_dw_matches_numpy(delta, parallel, tile):
+@pytest.mark.parametrize("symmetric", [None, True, False])
+def test_self_induced_dw_matches_numpy(delta, parallel, tile, symmetric):
     rng = np.random.default_rng(2)
     sources = _annulus(rng, 301)
     gammas = rng.normal(size=301)
-    fast = K.self_induced_dw_numba(sources, gammas, delta, tile=tile, parallel=parallel)
+    fast = K.self_induced_dw_numba(sources, gammas, delta, tile=tile, parallel=parallel, symmetric=symmetric)
     _assert_close(fast, K.self_induced_dw_numpy(sources, gammas, delta))
 
 

@@ -70,6 +70,7 @@ from numba import njit, prange
 __all__ = [
     "NUMBA_MIN_PAIRS",
     "NUMBA_PARALLEL_MIN_PAIRS",
+    "SYMMETRIC_MIN_VORTICES",
     "TILE",
     "current_backend",
     "fused_enabled",
@@ -88,6 +89,10 @@ __all__ = [
     "induced_w_numpy",
     "default_backend",
 ]
+
+#: Vortices from which :func:`self_induced_dw_numba` visits each pair once by default (the
+#: symmetric kernel); below, the plain kernel is faster (benchmarks/bench_kernels.py, docs/performance.md).
+SYMMETRIC_MIN_VORTICES = 1000
 
 #: Targets per tile of the numba kernels (tile sizes from 128 to 1024 run within
 #: a few per cent of each other; see docs/performance.md).
@@ -713,14 +718,16 @@ def induced_dw(targets, sources, gammas, delta=0.0, *, backend="auto"):
 # --------------------------------------------------------------------------
 
 
-def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=None, symmetric=True):
+def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=None, symmetric=None):
     """Compiled :func:`self_induced_dw`; ``tile`` and ``parallel`` as in :func:`induced_dw_numba`.
 
-    ``symmetric=True`` (default) visits each unordered pair once (one division for
-    both directions and both terms, about 1.3-1.5x faster from a few thousand
-    vortices on); ``False`` runs the plain tiled kernel over ordered pairs.  The two
-    agree to round-off; each gives the same bits serial or parallel, whatever the
-    thread count.
+    ``symmetric=True`` visits each unordered pair once (one division for both
+    directions and both terms, about 1.3-1.5x faster from a few thousand vortices
+    on); ``False`` runs the plain tiled kernel over ordered pairs, faster below about
+    a thousand vortices (1.4-1.8x at 50-400, whose per-tile partial sums the
+    symmetric kernel pays for); ``None`` (default) picks by
+    :data:`SYMMETRIC_MIN_VORTICES`.  The two agree to round-off; each gives the same
+    bits serial or parallel, whatever the thread count.
 
     Parameters
     ----------
@@ -728,8 +735,8 @@ def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=Non
         As in :func:`self_induced_dw`.
     tile, parallel
         As in :func:`induced_dw_numba`.
-    symmetric : bool
-        Visit each unordered pair once.
+    symmetric : bool or None
+        Visit each unordered pair once (None: from :data:`SYMMETRIC_MIN_VORTICES` on).
 
     Returns
     -------
@@ -740,6 +747,8 @@ def self_induced_dw_numba(sources, gammas, delta=0.0, *, tile=TILE, parallel=Non
     g = _as_gammas(gammas, s.size)
     sx, sy = _split(s)
     par = _parallel(parallel, s.size * s.size)
+    if symmetric is None:
+        symmetric = s.size >= SYMMETRIC_MIN_VORTICES
     if symmetric:
         kernel = _self_induced_dw_sym_parallel if par else _self_induced_dw_sym_serial
     else:
